@@ -1,0 +1,30 @@
+# cableswing: everything a fresh machine needs, from two commands (`make demo`, `make test`).
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+OUT    ?= results/paper-swing
+
+.PHONY: venv model test demo bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[model,test]'
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+## regenerate generated/ (SymPy stage); ARGS="--n 10 --sheaves 1,1" for other models
+model: $(STAMP)
+	$(PY) -m cableswing.modeling.generate $(ARGS)
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+## the paper's swing case: result file, plots and a summary in $(OUT)
+demo: $(STAMP)
+	$(VENV)/bin/cableswing simulate --case paper-swing --out $(OUT)
+
+clean:
+	rm -rf $(VENV) results build *.egg-info

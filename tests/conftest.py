@@ -1,0 +1,66 @@
+"""Shared helpers: parameter vectors built by name, independent of the scenario module."""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from cableswing.runtime.model import load_model
+
+PAPER = {"g": 10.0, "m_c": 1.2e4, "I_xx": 1.48e5, "I_yy": 1.48e5, "I_zz": 0.08e5, "I_xy": 0.0, "I_xz": 0.0,
+         "I_yz": 0.0, "rho": 0.9753, "L": 7.19, "E": 1.2e11, "A": 2.01e-4, "eta": 0.0}
+PAPER_SHEAVES = ([2.0, 4.8, 5.42], [10.0, 10.0, 10.0])
+
+
+def joints(m: int, radius: float = 2.07) -> np.ndarray:
+    """Joints evenly on a circle starting at 45 degrees (the paper's layout for m = 4)."""
+    ang = np.pi / 4 + 2 * np.pi * np.arange(m) / m
+    return np.column_stack([radius * np.cos(ang), radius * np.sin(ang), np.zeros(m)])
+
+
+def parameters(model, rng: np.random.Generator | None = None, spread: float = 0.2, **over) -> np.ndarray:
+    """The paper's parameters by name for any topology; with rng, each value scaled by U(1 - spread, 1 + spread).
+
+    A cable with fewer than three sheaves keeps the paper's last ones (the exit sheave at 5.42 m).
+    """
+    vals = dict(PAPER, **over)
+    b = joints(model.m)
+    out = []
+    for name in model.p_names:
+        if name in vals:
+            out.append(vals[name])
+            continue
+        stem, i, j = re.fullmatch(r"(.*?)_(\d+)(?:_(\d+))?", name).groups()
+        i = int(i) - 1
+        if stem.startswith("joint_"):
+            out.append(b[i, "xyz".index(stem[-1])])
+        elif stem.startswith("sheave_"):
+            ns = model.manifest["sheaves"][i]
+            table = PAPER_SHEAVES[0 if stem == "sheave_s" else 1][-ns:]
+            out.append(table[int(j) - 1])
+        else:
+            out.append(vals[stem])
+    p = np.array(out, float)
+    if rng is not None:
+        scale = rng.uniform(1 - spread, 1 + spread, p.size)
+        # sheave positions scale with their cable's length: they stay ordered and inside it
+        names = model.p_names
+        for k, nme in enumerate(names):
+            if nme.startswith("sheave_s_"):
+                scale[k] = scale[names.index("L_" + nme.split("_")[2])]
+        p = p * scale
+    return p
+
+
+@pytest.fixture(scope="session")
+def models():
+    cache = {}
+
+    def get(n=2, basis="paper", constraint="linear", sheaves=(3, 3, 3, 3)):
+        key = (n, basis, constraint, tuple(sheaves))
+        if key not in cache:
+            cache[key] = load_model(n, basis, constraint, tuple(sheaves))
+        return cache[key]
+
+    return get
