@@ -9,9 +9,10 @@ without stiffness keeps its starting value (Newton steps by least squares).
 Examples
 --------
 >>> from cableswing.runtime.model import load_model
->>> from cableswing.runtime.parameters import default_parameters
+>>> from cableswing.runtime.scenario import load_case
 >>> model = load_model(n=2)
->>> st = static_equilibrium(model, default_parameters(model), [0, 0, 0, 0])
+>>> p = load_case("paper-swing").parameter_values(model.p_names)
+>>> st = static_equilibrium(model, p, [0, 0, 0, 0])
 >>> [round(t) for t in st.tension]
 [30000, 30000, 30000, 30000]
 """
@@ -55,6 +56,18 @@ def _residual_function(model: Model) -> ca.Function:
     return model.cache[key]
 
 
+def _scaled_lstsq(J: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Least squares after equilibrating rows and columns (forces in N, lengths in m, tensions of 1e4 N)."""
+    def inv(x):
+        return np.divide(1.0, x, out=np.ones_like(x), where=x > 0)
+
+    rs = inv(np.abs(J).max(axis=1))
+    Jr = J * rs[:, None]
+    cs = inv(np.abs(Jr).max(axis=0))
+    y, *_ = np.linalg.lstsq(Jr * cs[None, :], b * rs, rcond=1e-10)
+    return y * cs
+
+
 def held_coordinates(model: Model) -> tuple[str, ...]:
     return HELD_LINEAR if model.constraint == "linear" else ()
 
@@ -84,7 +97,7 @@ def static_equilibrium(model: Model, p, l, held: tuple[str, ...] | None = None,
         # least squares: directions without stiffness (a platform on two ropes turning about the
         # line through its joints; x, y, gamma of the exact variant before the cables carry load)
         # get no step, so they stay where q0 put them
-        step, *_ = np.linalg.lstsq(J[np.ix_(free, free)], -r[free], rcond=1e-12)
+        step = _scaled_lstsq(J[np.ix_(free, free)], -r[free])
         z[free] += step
         scale[free] = np.maximum(np.abs(z[free]), 1e-3)
         if np.max(np.abs(step) / scale[free]) < tol:

@@ -1,0 +1,139 @@
+"""The ``cableswing`` command line.
+
+    cableswing simulate  [SCENARIO | --case NAME] [--set key=value ...] [--out DIR] [--no-plots]
+    cableswing statics   [SCENARIO | --case NAME] [--set ...] [--json]
+    cableswing crosscheck [SCENARIO | --case NAME] [--set ...] [--json]
+    cableswing cases
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .model import ModelNotFoundError, StaleModelError, load_model
+from .scenario import Scenario, ScenarioError, apply_overrides, list_cases, load_case, load_scenario
+from .solve import SlackCableError, SolverError
+
+
+def _scenario(args) -> Scenario:
+    if args.scenario and args.case:
+        raise ScenarioError("give a scenario file or --case, not both")
+    sc = load_scenario(args.scenario) if args.scenario else load_case(args.case or "paper-swing")
+    return apply_overrides(sc, args.set or [])
+
+
+def _fmt_kn(xs) -> str:
+    return " ".join(f"{x / 1e3:8.3f}" for x in xs)
+
+
+def cmd_simulate(args) -> int:
+    from .simulate import run_and_write, summary
+    sc = _scenario(args)
+    out = Path(args.out or sc.output["dir"])
+    ds, files = run_and_write(sc, out, plots=not args.no_plots and sc.output.get("plots", True))
+    s = summary(ds)
+    print(f"{sc.name}: {s['model']}, {s['method']}: {s['n_steps']} steps, {s['solve_wall_s']:.2f} s integration")
+    print("cable              " + " ".join(f"{i:8d}" for i in range(1, len(s['tension_min_N']) + 1)))
+    print("static tension kN  " + _fmt_kn(s["static_tension_N"]))
+    print("min tension kN     " + _fmt_kn(s["tension_min_N"]))
+    print("max tension kN     " + _fmt_kn(s["tension_max_N"]))
+    print(f"peak roll {s['peak_roll_deg']:.3f} deg, peak pitch {s['peak_pitch_deg']:.3f} deg; "
+          f"energy balance error {s['energy_balance']['relative']:.2e} of the actuator work")
+    for f in files:
+        print(f"wrote {f}")
+    return 0
+
+
+def cmd_statics(args) -> int:
+    from .simulate import initial_state
+    sc = _scenario(args)
+    model = load_model(**sc.model_spec())
+    p = sc.parameter_values(model.p_names)
+    act = sc.actuation().function()
+    st, _ = initial_state(model, p, act, "impulsive")
+    l0 = np.asarray(act(0.0)[0]).ravel()
+    z = np.zeros(model.n_q)
+    u_end = np.asarray(model["cable_end_displacement"](st.q, z, l0, 0 * l0, 0 * l0, p)).ravel()
+    pose = dict(zip(("x", "y", "z", "alpha", "beta", "gamma"), st.q[-6:].tolist()))
+    res = {"model": model.name, "tension": st.tension.tolist(), "u_end": u_end.tolist(), "pose": pose,
+           "units": {"tension": "N", "u_end": "m", "pose": "m, rad"}}
+    if args.json:
+        print(json.dumps(res, indent=1))
+    else:
+        for i, (t, u) in enumerate(zip(res["tension"], res["u_end"]), start=1):
+            print(f"cable {i}: tension {t:12.3f} N, end displacement {u * 1e3:8.4f} mm")
+        print("pose: " + ", ".join(f"{k} = {v:.4e}" for k, v in pose.items()))
+    return 0
+
+
+def cmd_crosscheck(args) -> int:
+    from .simulate import simulate
+    sc = _scenario(args)
+    if sc.model["constraint"] != "linear":
+        raise ScenarioError("crosscheck compares the ODE and DAE paths, which needs model.constraint = 'linear'")
+    runs = {m: simulate(apply_overrides(sc, [f"solver={m}"]), progress=True) for m in ("ode", "dae")}
+    t_ode, t_dae = runs["ode"].tension.values, runs["dae"].tension.values
+    rel = float(np.abs(t_ode - t_dae).max() / np.abs(t_dae).max())
+    drift = float(np.abs(runs["dae"].constraint_residual.values).max())
+    res = {"max_tension_difference_relative": rel, "dae_max_constraint_residual_m": drift,
+           "ode": {"wall_s": runs["ode"].attrs["solve_wall_s"], "n_steps": int(runs["ode"].attrs["n_steps"])},
+           "dae": {"wall_s": runs["dae"].attrs["solve_wall_s"], "n_steps": int(runs["dae"].attrs["n_steps"])}}
+    if args.json:
+        print(json.dumps(res, indent=1))
+    else:
+        print(f"ODE vs DAE: max tension difference {rel:.3e} of the peak tension; "
+              f"DAE constraint residual up to {drift:.3e} m")
+        for k in ("ode", "dae"):
+            print(f"  {k}: {res[k]['n_steps']} steps, {res[k]['wall_s']:.2f} s")
+    return 0
+
+
+def cmd_cases(args) -> int:
+    for name in list_cases():
+        print(f"{name:14s} {load_case(name).description}")
+    return 0
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", nargs="?", help="scenario TOML file")
+    p.add_argument("--case", help=f"a named case: {', '.join(list_cases())}")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a scenario key, e.g. --set n=10 --set solver=dae (repeatable)")
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="cableswing", description="Dynamics of platforms swung by driven cables.")
+    sub = ap.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("simulate", help="simulate a scenario; result.nc and plots in --out")
+    _common(s)
+    s.add_argument("--out", help="output folder (default: the scenario's output.dir)")
+    s.add_argument("--no-plots", action="store_true")
+    s.set_defaults(func=cmd_simulate)
+    s = sub.add_parser("statics", help="static equilibrium: tension and end displacement per cable")
+    _common(s)
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_statics)
+    s = sub.add_parser("crosscheck", help="ODE (CVODES) against DAE (IDAS): tension difference and drift")
+    _common(s)
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_crosscheck)
+    s = sub.add_parser("cases", help="list the named cases")
+    s.set_defaults(func=cmd_cases)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ScenarioError, ModelNotFoundError, StaleModelError, SlackCableError, SolverError, ValueError) as exc:
+        print(f"cableswing: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

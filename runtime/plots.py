@@ -1,0 +1,228 @@
+"""Figures of a result Dataset: the paper's Figures 6 to 9.
+
+Every function takes the result ``xarray.Dataset`` (coordinates ``time``,
+``cable``, ``mode``; variables ``tension``, ``x``..``gamma``, ``u_end``,
+``q``, ``qd``, ...), writes one PNG atomically (temp file, then
+``os.replace``) and returns its path. Rendering uses matplotlib's Agg
+canvas directly on a ``Figure``: no pyplot, no GUI, and no change to the
+global backend of whoever imports this module.
+
+Examples
+--------
+>>> import numpy as np, xarray as xr, tempfile
+>>> t = np.linspace(0, 1, 11)
+>>> ds = xr.Dataset({"tension": (("time", "cable"), np.full((11, 2), 3.0e4))},
+...                 coords={"time": t, "cable": [1, 2]}, attrs={"case": "demo"})
+>>> plot_tensions(ds, Path(tempfile.mkdtemp()) / "t.png").name
+'t.png'
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+DPI = 130
+FIGSIZE = (8.0, 4.8)
+FONT = {"font.size": 11, "axes.titlesize": 12, "axes.labelsize": 11, "legend.fontsize": 10}
+# symmetric cases put several curves on top of each other; dashes keep each one visible
+LINESTYLES = ("-", "--", "-.", ":")
+
+
+def case_name(ds) -> str:
+    """The case name stored in the Dataset's attributes ("" if none).
+
+    Looks at ``case``, ``name``, ``scenario`` in that order.
+
+    Examples
+    --------
+    >>> import xarray as xr
+    >>> case_name(xr.Dataset(attrs={"name": "paper-swing"}))
+    'paper-swing'
+    """
+    for key in ("case", "name", "scenario"):
+        value = ds.attrs.get(key)
+        if isinstance(value, str) and value:
+            return value
+    return ""
+
+
+def _title(figure: str, ds) -> str:
+    name = case_name(ds)
+    return f"{figure} - {name}" if name else figure
+
+
+def _require(ds, *names: str) -> None:
+    missing = [n for n in names if n not in ds.variables]
+    if missing:
+        raise KeyError(f"result Dataset lacks {', '.join(missing)} needed for this figure; "
+                       f"it has {', '.join(sorted(map(str, ds.data_vars)))}")
+
+
+def _new_figure(nrows: int = 1, height: float = FIGSIZE[1]):
+    # Figure + Agg canvas: headless and leaves matplotlib's global backend alone
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(FIGSIZE[0], height), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, 1, sharex=True, squeeze=False)[:, 0]
+    return fig, axes
+
+
+def _save(fig, path) -> Path:
+    """Write ``fig`` to ``path`` via a temp file in the same directory, so no half-written PNG remains."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=".png", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fig.savefig(fh, format="png", dpi=DPI)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _style(ax, ylabel: str, legend: bool = True) -> None:
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if legend:
+        # outside the axes, so it never hides a curve
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+
+
+def _per_cable(ax, ds, var: str, scale: float) -> None:
+    t = ds["time"].values
+    for k, c in enumerate(ds["cable"].values):
+        ax.plot(t, ds[var].sel(cable=c).values * scale, label=f"cable {int(c)}", lw=1.6,
+                ls=LINESTYLES[k % len(LINESTYLES)])
+
+
+def plot_tensions(ds, path) -> Path:
+    """Cable tensions at the platform joints vs time, kN (the paper's Figure 7).
+
+    Examples
+    --------
+    >>> # see the module example
+    """
+    import matplotlib
+
+    _require(ds, "tension")
+    with matplotlib.rc_context(FONT):
+        fig, (ax,) = _new_figure()
+        _per_cable(ax, ds, "tension", 1e-3)
+        ax.set_xlabel("time t [s]")
+        _style(ax, "tension [kN]")
+        fig.suptitle(_title("Fig. 7: cable tensions", ds))
+        return _save(fig, path)
+
+
+def plot_pose(ds, path) -> Path:
+    """Platform translations (mm) and rotations (degrees) vs time (the paper's Figure 6).
+
+    Examples
+    --------
+    >>> # see the module example
+    """
+    import matplotlib
+
+    _require(ds, "x", "y", "z", "alpha", "beta", "gamma")
+    t = ds["time"].values
+    with matplotlib.rc_context(FONT):
+        fig, (ax_t, ax_r) = _new_figure(2, height=7.0)
+        for k, var in enumerate(("x", "y", "z")):
+            ax_t.plot(t, ds[var].values * 1e3, label=var, lw=1.6, ls=LINESTYLES[k])
+        for k, (var, sym) in enumerate((("alpha", "\u03b1"), ("beta", "\u03b2"), ("gamma", "\u03b3"))):
+            ax_r.plot(t, np.degrees(ds[var].values), label=f"{sym} ({var})", lw=1.6, ls=LINESTYLES[k])
+        _style(ax_t, "translation [mm]")
+        _style(ax_r, "rotation [deg]")
+        ax_t.set_title("centroid translation x, y, z")
+        ax_r.set_title("roll-pitch-yaw angles")
+        ax_r.set_xlabel("time t [s]")
+        fig.suptitle(_title("Fig. 6: platform pose", ds))
+        return _save(fig, path)
+
+
+def plot_displacement(ds, path) -> Path:
+    """Axial displacement of each cable's platform end u_i(1, t), mm (the paper's Figure 8).
+
+    Examples
+    --------
+    >>> # see the module example
+    """
+    import matplotlib
+
+    _require(ds, "u_end")
+    with matplotlib.rc_context(FONT):
+        fig, (ax,) = _new_figure()
+        _per_cable(ax, ds, "u_end", 1e3)
+        ax.set_xlabel("time t [s]")
+        _style(ax, "end displacement u(1, t) [mm]")
+        fig.suptitle(_title("Fig. 8: cable end displacement", ds))
+        return _save(fig, path)
+
+
+def _mode_label(ds, mode: str | None) -> str:
+    labels = [str(m) for m in ds["mode"].values]
+    if mode is None:
+        # q_11 in the paper is the first *sine* mode; the enriched basis puts U0 before it
+        return "U1" if "U1" in labels else labels[0]
+    if mode not in labels:
+        raise KeyError(f"mode {mode!r} is not in the result; modes are {', '.join(labels)}")
+    return mode
+
+
+def plot_phase(ds, path, *, cable: int = 1, mode: str | None = None) -> Path:
+    """Phase portrait of one modal coordinate, q vs its rate (the paper's Figure 9, q_11).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Result with ``q`` and ``qd`` over (time, cable, mode).
+    path : path-like
+        PNG to write.
+    cable : int
+        1-based cable number (default 1).
+    mode : str, optional
+        Mode label; default ``"U1"`` (the first sine mode) or the first label.
+
+    Examples
+    --------
+    >>> # see the module example
+    """
+    import matplotlib
+
+    _require(ds, "q", "qd")
+    label = _mode_label(ds, mode)
+    q = ds["q"].sel(cable=cable, mode=label).values * 1e3
+    qd = ds["qd"].sel(cable=cable, mode=label).values * 1e3
+    with matplotlib.rc_context(FONT):
+        fig, (ax,) = _new_figure(height=6.0)
+        ax.plot(q, qd, lw=0.9, color="tab:blue", label="trajectory")
+        ax.plot(q[:1], qd[:1], "o", color="tab:green", label=f"start t = {ds['time'].values[0]:g} s")
+        ax.plot(q[-1:], qd[-1:], "s", color="tab:red", mfc="none", ms=9, label=f"end t = {ds['time'].values[-1]:g} s")
+        ax.set_xlabel("q [mm]")
+        _style(ax, "dq/dt [mm/s]")
+        fig.suptitle(_title(f"Fig. 9: phase portrait of q_{cable}{label[1:]} (cable {cable}, mode {label})", ds))
+        return _save(fig, path)
+
+
+#: file name -> plotting function, in the order plot_all writes them
+FIGURES = {"tensions.png": plot_tensions, "pose.png": plot_pose,
+           "displacement.png": plot_displacement, "phase_q11.png": plot_phase}
+
+
+def plot_all(ds, out_dir) -> list[Path]:
+    """Write tensions.png, pose.png, displacement.png and phase_q11.png into ``out_dir``.
+
+    Examples
+    --------
+    >>> # see the module example; returns the four paths
+    """
+    out_dir = Path(out_dir)
+    return [fn(ds, out_dir / name) for name, fn in FIGURES.items()]

@@ -1,0 +1,317 @@
+"""Time integration: the reduced ODE with CVODES and the index-1 DAE with IDAS (MODEL.md section 6).
+
+Both paths take the same inputs, a loaded model, a parameter vector, an
+actuation function t -> (l, v, a) with its break points, and return the same
+:class:`Trajectory`: q, qd, qdd and the tensions lam on the output grid.
+
+ODE (linear constraints only): q = Phi p1 + W l(t) with Phi, W from the
+constant Jacobian G = [G0 G1] (G0 = the dependent coordinates' columns, one
+per cable, diagonal); Phi^T M Phi p1dd = Phi^T (Q - M W a). The reduced mass
+matrix is factorised numerically at each evaluation (CasADi's sparse LDL),
+never inverted symbolically. Tensions from the dependent rows of
+M qdd = Q + G^T lam.
+
+DAE (both variants): x = (q, qd), z = (qdd, lam) with
+M qdd - Q - G^T lam = 0 and G qdd + gamma + 2 zeta w g_dot + w^2 g = 0
+(Baumgarte's stabilisation of the position and velocity constraints).
+
+Integration stops and restarts at every break point of the actuation, and
+otherwise in chunks of at most 1 s of simulated time (for the progress bar);
+equal chunks share one integrator object.
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .model import Model
+
+METHODS = ("ode", "dae")
+STARTS = ("impulsive", "translate")
+
+
+class SolverError(RuntimeError):
+    """The integrator failed; the message says when and why."""
+
+
+class SlackCableError(RuntimeError):
+    """A cable tension went negative: the model (taut cables) no longer holds."""
+
+
+@dataclass
+class SolverOptions:
+    method: str = "ode"
+    rtol: float = 1e-6
+    atol: float = 1e-9
+    dt: float = 0.01
+    max_steps: int = 100000
+    baumgarte_w: float = 20.0
+    baumgarte_zeta: float = 1.0
+    on_slack: str = "error"
+
+
+@dataclass
+class Trajectory:
+    time: np.ndarray
+    q: np.ndarray  # (K, n_q)
+    qd: np.ndarray
+    qdd: np.ndarray
+    tension: np.ndarray  # (K, m)
+    wall_s: float
+    n_steps: int
+    method: str
+    stats: dict = field(default_factory=dict)
+    #: (K, 2): int_0^t sum_i F_i v_i dt [J] and int_0^t 2 D dt [J], integrated with the states
+    work: np.ndarray | None = None
+
+
+def _sym_inputs(model: Model):
+    return ca.SX.sym("t"), ca.SX.sym("p", len(model.p_names))
+
+
+class Reduction:
+    """Coordinate partitioning of the linear constraints: q = Phi(p) p1 + W(p) l."""
+
+    def __init__(self, model: Model, p: ca.SX):
+        if model.constraint != "linear":
+            raise ValueError(f"the ODE reduction needs the linear constraints; model {model.name} has "
+                             f"'{model.constraint}' constraints: use method 'dae'")
+        n, m = model.n_q, model.m
+        z, zm = ca.SX.zeros(n), ca.SX.zeros(m)
+        G = model["constraint_jacobian"](z, z, zm, zm, zm, p)
+        l = ca.SX.sym("l", m)
+        C = ca.jacobian(model["constraint"](z, z, l, zm, zm, p), l)
+        dep = list(model.dependent)
+        ind = [k for k in range(n) if k not in set(dep)]
+        g0 = ca.vertcat(*[G[i, dep[i]] for i in range(m)])
+        Phi, W = ca.SX(n, len(ind)), ca.SX(n, m)
+        Phi[ind, :] = ca.SX.eye(len(ind))
+        # G0 is diagonal: each constraint holds its own cable's first mode
+        Phi[dep, :] = -G[:, ind] / ca.repmat(g0, 1, len(ind))
+        W[dep, :] = -C / ca.repmat(g0, 1, m)
+        self.model, self.dep, self.ind, self.g0, self.Phi, self.W, self.G = model, dep, ind, g0, Phi, W, G
+
+
+def _power_function(model: Model, actuation: ca.Function) -> ca.Function:
+    """(t, q, qd, qdd, lam, p) -> (sum_i F_i v_i, 2 D): integrated as quadratures for the energy balance."""
+    t, p = _sym_inputs(model)
+    q, qd, qdd = (ca.SX.sym(k, model.n_q) for k in ("q", "qd", "qdd"))
+    lam = ca.SX.sym("lam", model.m)
+    l, v, a = actuation(t)
+    force = model["actuator_force"](q, qd, l, v, a, p, qdd, lam)
+    D = model["dissipation"](q, qd, l, v, a, p)
+    return ca.Function("power", [t, q, qd, qdd, lam, p], [ca.vertcat(ca.dot(force, v), 2 * D)])
+
+
+def _ode_functions(model: Model, actuation: ca.Function):
+    t, p = _sym_inputs(model)
+    red = Reduction(model, p)
+    nr = len(red.ind)
+    p1, p1d = ca.SX.sym("p1", nr), ca.SX.sym("p1d", nr)
+    l, v, a = actuation(t)
+    q = red.Phi @ p1 + red.W @ l
+    qd = red.Phi @ p1d + red.W @ v
+    M = model["mass_matrix"](q, qd, l, v, a, p)
+    Q = model["generalized_forces"](q, qd, l, v, a, p)
+    Mr = red.Phi.T @ M @ red.Phi
+    rhs = red.Phi.T @ (Q - M @ (red.W @ a))
+    x = ca.vertcat(p1, p1d)
+    terms = ca.Function("reduced_terms", [t, x, p], [Mr, rhs])
+    # the rest in MX, so that the linear solve is numerical
+    # integrator time is local to a chunk: t = tau + t0, t0 a parameter, so one integrator serves many chunks
+    tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
+    tm, xm, pm = tau + t0, ca.MX.sym("x", 2 * nr), ca.MX.sym("p", p.numel())
+    Mr_m, rhs_m = terms(tm, xm, pm)
+    acc = ca.solve(Mr_m, rhs_m, "ldl")
+    # accelerations and tensions from the state
+    p1dd = ca.SX.sym("p1dd", nr)
+    qdd = red.Phi @ p1dd + red.W @ a
+    lam = (M @ qdd - Q)[red.dep] / red.g0
+    recover = ca.Function("recover", [t, x, p1dd, p], [q, qd, qdd, lam])
+    quad = _power_function(model, actuation)(tm, *recover(tm, xm, acc, pm), pm)
+    dae = {"t": tau, "x": xm, "p": ca.vertcat(pm, t0), "ode": ca.vertcat(xm[nr:], acc), "quad": quad}
+    return red, dae, terms, recover
+
+
+def _dae_functions(model: Model, actuation: ca.Function, opts: SolverOptions):
+    tau, t0, p = ca.SX.sym("tau"), ca.SX.sym("t0"), ca.SX.sym("p", len(model.p_names))
+    t = tau + t0  # chunk-local integrator time, as in the ODE
+    n, m = model.n_q, model.m
+    q, qd = ca.SX.sym("q", n), ca.SX.sym("qd", n)
+    qdd, lam = ca.SX.sym("qdd", n), ca.SX.sym("lam", m)
+    l, v, a = actuation(t)
+    args = (q, qd, l, v, a, p)
+    M, Q = model["mass_matrix"](*args), model["generalized_forces"](*args)
+    G, gamma = model["constraint_jacobian"](*args), model["constraint_acceleration_bias"](*args)
+    g, g_dot = model["constraint"](*args), model["constraint_rate"](*args)
+    w, zeta = opts.baumgarte_w, opts.baumgarte_zeta
+    alg = ca.vertcat(M @ qdd - Q - G.T @ lam, G @ qdd + gamma + 2 * zeta * w * g_dot + w**2 * g)
+    quad = _power_function(model, actuation)(t, q, qd, qdd, lam, p)
+    return {"t": tau, "x": ca.vertcat(q, qd), "z": ca.vertcat(qdd, lam), "p": ca.vertcat(p, t0),
+            "ode": ca.vertcat(qd, qdd), "alg": alg, "quad": quad}
+
+
+def _segments(t_end: float, dt: float, breaks, chunk: float = 1.0):
+    """Output grid, and chunks (start, local output times) that end at every break point.
+
+    Chunks are at most ``chunk`` long so that progress can be shown; chunks of
+    equal length share one integrator.
+    """
+    grid = np.round(np.arange(0.0, t_end + 0.5 * dt, dt), 12)
+    t_last = float(grid[-1])
+    cuts = set(np.round(np.arange(0.0, t_last, chunk), 12)) | {round(b, 12) for b in breaks if 0 < b < t_last}
+    cuts = sorted(cuts | {t_last})
+    segs = []
+    for t0, t1 in zip(cuts[:-1], cuts[1:]):
+        inner = grid[(grid > t0 + 1e-12) & (grid < t1 - 1e-12)]
+        segs.append((t0, np.round(np.concatenate([inner, [t1]]) - t0, 12)))
+    return grid, segs
+
+
+def _integrator_opts(opts: SolverOptions) -> dict:
+    return {"reltol": opts.rtol, "abstol": opts.atol, "max_num_steps": opts.max_steps}
+
+
+def _run_segments(kind: str, dae: dict, x0, z0, p, grid, segs, opts: SolverOptions, progress=None):
+    """Integrate chunk by chunk; returns states (and algebraic states) on the grid."""
+    xs, zs, steps, stats = [np.asarray(x0, float)], [], 0, {}
+    qs, q_off = [np.zeros(2)], np.zeros(2)
+    if z0 is not None:
+        zs.append(np.asarray(z0, float))
+    x, z = np.asarray(x0, float), z0
+    wall, cache = 0.0, {}
+    for t0, tout in segs:
+        key = tuple(tout)
+        if key not in cache:
+            cache[key] = ca.integrator("chunk", kind, dae, 0.0, list(tout), _integrator_opts(opts))
+        F = cache[key]
+        args = {"x0": x, "p": np.concatenate([p, [t0]])}
+        if z is not None:
+            args["z0"] = z
+        tic = _time.perf_counter()
+        try:
+            res = F(**args)
+        except RuntimeError as exc:
+            raise SolverError(f"{kind.upper()} failed between t = {t0:g} s and t = {t0 + tout[-1]:g} s: "
+                              f"{str(exc).splitlines()[-1]}") from None
+        wall += _time.perf_counter() - tic
+        st = F.stats()
+        steps += int(st.get("nsteps", 0))
+        for k in ("nfevals", "nlinsetups", "netfails", "nniters"):
+            stats[k] = stats.get(k, 0) + int(st.get(k, 0))
+        X = np.asarray(res["xf"]).reshape(len(x), -1)
+        Z = np.asarray(res["zf"]).reshape(-1, X.shape[1]) if z is not None else None
+        on_grid = np.isin(np.round(tout + t0, 12), grid)
+        W = np.asarray(res["qf"]).reshape(2, -1) + q_off[:, None]
+        qs += list(W[:, on_grid].T)
+        q_off = W[:, -1]
+        xs += list(X[:, on_grid].T)
+        if Z is not None:
+            zs += list(Z[:, on_grid].T)
+        x = X[:, -1]
+        z = Z[:, -1] if Z is not None else None
+        if progress is not None:
+            progress.update(float(tout[-1]))
+    stats["work"] = np.array(qs)
+    return np.array(xs), (np.array(zs) if zs else None), wall, steps, stats
+
+
+def _check_slack(tr: Trajectory, on_slack: str) -> None:
+    bad = np.argwhere(tr.tension < 0)
+    if bad.size and on_slack == "error":
+        k, i = bad[0]
+        raise SlackCableError(f"cable {i + 1} went slack at t = {tr.time[k]:.4g} s (tension "
+                              f"{tr.tension[k, i]:.4g} N): the taut-cable model no longer holds. Reduce the "
+                              "excitation, or set solver.on_slack = 'record' to record and continue")
+
+
+def integrate_ode(model: Model, p, actuation: ca.Function, breaks, t_end: float,
+                  q0, qd0, opts: SolverOptions, progress=None) -> Trajectory:
+    red, dae, terms, recover = _ode_functions(model, actuation)
+    ind = red.ind
+    x0 = np.concatenate([np.asarray(q0)[ind], np.asarray(qd0)[ind]])
+    grid, segs = _segments(t_end, opts.dt, breaks)
+    X, _, wall, steps, stats = _run_segments("cvodes", dae, x0, None, p, grid, segs, opts, progress)
+    K, nr = len(grid), len(ind)
+    Mr, rhs = terms.map(K)(grid, X.T, ca.repmat(ca.DM(p), 1, K))
+    Mr, rhs = np.asarray(Mr).reshape(nr, K, nr), np.asarray(rhs)
+    p1dd = np.stack([np.linalg.solve(Mr[:, k, :], rhs[:, k]) for k in range(K)], axis=1)
+    q, qd, qdd, lam = (np.asarray(r).T for r in recover.map(K)(grid, X.T, p1dd, ca.repmat(ca.DM(p), 1, K)))
+    tr = Trajectory(grid, q, qd, qdd, lam, wall, steps, "ode", stats, stats.pop("work"))
+    _check_slack(tr, opts.on_slack)
+    return tr
+
+
+def consistent_accelerations(model: Model, p, q, qd, l, v, a):
+    """qdd and lam of M qdd = Q + G^T lam, G qdd + gamma = 0 at one state."""
+    args = (q, qd, l, v, a, p)
+    M = np.asarray(model["mass_matrix"](*args))
+    Q = np.asarray(model["generalized_forces"](*args)).ravel()
+    G = np.asarray(model["constraint_jacobian"](*args))
+    gamma = np.asarray(model["constraint_acceleration_bias"](*args)).ravel()
+    m = model.m
+    K = np.block([[M, -G.T], [G, np.zeros((m, m))]])
+    sol = np.linalg.solve(K, np.concatenate([Q, -gamma]))
+    return sol[:model.n_q], sol[model.n_q:]
+
+
+def integrate_dae(model: Model, p, actuation: ca.Function, breaks, t_end: float,
+                  q0, qd0, opts: SolverOptions, progress=None) -> Trajectory:
+    dae = _dae_functions(model, actuation, opts)
+    l0, v0, a0 = (np.asarray(x).ravel() for x in actuation(0.0))
+    qdd0, lam0 = consistent_accelerations(model, p, q0, qd0, l0, v0, a0)
+    x0 = np.concatenate([q0, qd0])
+    grid, segs = _segments(t_end, opts.dt, breaks)
+    X, Z, wall, steps, stats = _run_segments("idas", dae, x0, np.concatenate([qdd0, lam0]), p, grid, segs, opts,
+                                             progress)
+    n = model.n_q
+    tr = Trajectory(grid, X[:, :n], X[:, n:], Z[:, :n], Z[:, n:], wall, steps, "dae", stats, stats.pop("work"))
+    _check_slack(tr, opts.on_slack)
+    return tr
+
+
+def initial_velocities(model: Model, p, q0, l0, v0, start: str = "impulsive") -> np.ndarray:
+    """Velocities consistent with G qd + dg/dl v(0) = 0 (MODEL.md section 7).
+
+    ``impulsive``: those of least kinetic energy (the state just after an
+    impulsive start from rest); ``translate``: cables at constant strain
+    (modal rates zero) and the platform moving with the actuators.
+    """
+    if start not in STARTS:
+        raise ValueError(f"solver.start must be one of {STARTS}, got {start!r}")
+    n, m = model.n_q, model.m
+    zq = np.zeros(n)
+    zm = np.zeros(m)
+    G = np.asarray(model["constraint_jacobian"](q0, zq, l0, v0, zm, p))
+    b = -np.asarray(model["constraint_rate"](q0, zq, l0, v0, zm, p)).ravel()  # G qd = b
+    if not np.any(b):
+        return zq
+    if start == "impulsive":
+        M = np.asarray(model["mass_matrix"](q0, zq, l0, v0, zm, p))
+        K = np.block([[M, G.T], [G, np.zeros((m, m))]])
+        return np.linalg.solve(K, np.concatenate([zq, b]))[:n]
+    Gp = G[:, -6:]
+    pose_d, *_ = np.linalg.lstsq(Gp, b, rcond=None)
+    if np.linalg.norm(Gp @ pose_d - b) > 1e-9 * np.linalg.norm(b):
+        raise ValueError("start = 'translate' is inconsistent for this actuation: the platform cannot move with "
+                         f"actuator rates v(0) = {np.round(v0, 6).tolist()} m/s without stretching the cables; "
+                         "use start = 'impulsive'")
+    qd = zq.copy()
+    qd[-6:] = pose_d
+    return qd
+
+
+def integrate(model: Model, p, actuation: ca.Function, breaks, t_end: float, q0, qd0,
+              opts: SolverOptions, progress=None) -> Trajectory:
+    """Integrate from (q0, qd0) at t = 0 to t_end; ``progress`` is a tqdm-like bar in seconds of simulated time."""
+    if opts.method not in METHODS:
+        raise ValueError(f"solver.method must be one of {METHODS}, got {opts.method!r}")
+    if opts.method == "ode" and model.constraint != "linear":
+        raise ValueError("the ODE path needs the linear constraints (the exact variant has no ODE "
+                         "reduction): set solver.method = 'dae' or model.constraint = 'linear'")
+    fn = integrate_ode if opts.method == "ode" else integrate_dae
+    return fn(model, np.asarray(p, float), actuation, breaks, t_end, np.asarray(q0, float),
+              np.asarray(qd0, float), opts, progress)
