@@ -171,12 +171,16 @@ def _segments(t_end: float, dt: float, breaks, chunk: float = 1.0):
     return grid, segs
 
 
-def _integrator_opts(opts: SolverOptions) -> dict:
+def _integrator_opts(opts: SolverOptions, kind: str) -> dict:
     return {"reltol": opts.rtol, "abstol": opts.atol, "max_num_steps": opts.max_steps}
 
 
-def _run_segments(kind: str, dae: dict, x0, z0, p, grid, segs, opts: SolverOptions, progress=None):
-    """Integrate chunk by chunk; returns states (and algebraic states) on the grid."""
+def _run_segments(kind: str, dae: dict, x0, z0, p, grid, segs, opts: SolverOptions, progress=None, z_at=None):
+    """Integrate chunk by chunk; returns states (and algebraic states) on the grid.
+
+    For the DAE, ``z_at(t, x)`` gives consistent algebraic states at each chunk start (qdd jumps where the
+    actuator acceleration does), so that IDAS's own consistency step starts from the answer.
+    """
     xs, zs, steps, stats = [np.asarray(x0, float)], [], 0, {}
     qs, q_off = [np.zeros(2)], np.zeros(2)
     if z0 is not None:
@@ -186,11 +190,11 @@ def _run_segments(kind: str, dae: dict, x0, z0, p, grid, segs, opts: SolverOptio
     for t0, tout in segs:
         key = tuple(tout)
         if key not in cache:
-            cache[key] = ca.integrator("chunk", kind, dae, 0.0, list(tout), _integrator_opts(opts))
+            cache[key] = ca.integrator("chunk", kind, dae, 0.0, list(tout), _integrator_opts(opts, kind))
         F = cache[key]
         args = {"x0": x, "p": np.concatenate([p, [t0]])}
         if z is not None:
-            args["z0"] = z
+            args["z0"] = z_at(t0, x)
         tic = _time.perf_counter()
         try:
             res = F(**args)
@@ -265,9 +269,14 @@ def integrate_dae(model: Model, p, actuation: ca.Function, breaks, t_end: float,
     qdd0, lam0 = consistent_accelerations(model, p, q0, qd0, l0, v0, a0)
     x0 = np.concatenate([q0, qd0])
     grid, segs = _segments(t_end, opts.dt, breaks)
-    X, Z, wall, steps, stats = _run_segments("idas", dae, x0, np.concatenate([qdd0, lam0]), p, grid, segs, opts,
-                                             progress)
     n = model.n_q
+
+    def z_at(t, x):
+        l, v, a = (np.asarray(y).ravel() for y in actuation(t))
+        return np.concatenate(consistent_accelerations(model, p, x[:n], x[n:], l, v, a))
+
+    X, Z, wall, steps, stats = _run_segments("idas", dae, x0, np.concatenate([qdd0, lam0]), p, grid, segs, opts,
+                                             progress, z_at)
     tr = Trajectory(grid, X[:, :n], X[:, n:], Z[:, :n], Z[:, n:], wall, steps, "dae", stats, stats.pop("work"))
     _check_slack(tr, opts.on_slack)
     return tr
