@@ -70,7 +70,7 @@ def simulate(sc: Scenario, model: Model | None = None, progress: bool = False) -
         tr = integrate(model, p, act, actuation.breakpoints(sc.t_end), sc.t_end, st.q, qd0, opts, bar)
     attrs = {"scenario": sc.to_dict(), "start": f"static equilibrium at l(0), {sc.solver['start']} velocities",
              "static_tension_N": st.tension.tolist(), "actuation": actuation.describe(),
-             "title": f"cableswing result: {sc.name}"}
+             "title": f"cableswing result: {sc.name}", "case": sc.name}
     ds = build_dataset(model, p, act, tr, attrs)
     ds.attrs["energy_balance"] = json.dumps(energy_balance(ds))
     return ds
