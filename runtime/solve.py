@@ -92,7 +92,7 @@ class Reduction:
         # G0 is diagonal: each constraint holds its own cable's first mode
         Phi[dep, :] = -G[:, ind] / ca.repmat(g0, 1, len(ind))
         W[dep, :] = -C / ca.repmat(g0, 1, m)
-        self.model, self.dep, self.ind, self.g0, self.Phi, self.W, self.G = model, dep, ind, g0, Phi, W, G
+        self.dep, self.ind, self.g0, self.Phi, self.W = dep, ind, g0, Phi, W
 
 
 def _power_function(model: Model, actuation: ca.Function) -> ca.Function:
@@ -171,33 +171,46 @@ def _segments(t_end: float, dt: float, breaks, chunk: float = 1.0):
     return grid, segs
 
 
-def _integrator_opts(opts: SolverOptions, kind: str) -> dict:
+def _integrator_opts(opts: SolverOptions) -> dict:
     return {"reltol": opts.rtol, "abstol": opts.atol, "max_num_steps": opts.max_steps}
 
 
-def _run_segments(kind: str, dae: dict, x0, z0, p, grid, segs, opts: SolverOptions, progress=None, z_at=None):
-    """Integrate chunk by chunk; returns states (and algebraic states) on the grid.
+def _call_chunk(F, kind, dae, tout, opts, args, xdot):
+    """One chunk; IDAS's consistency search (IDACalcIC) can fail on values that are consistent already
+    to round-off, in which case the chunk restarts from them as given."""
+    try:
+        return F(**args)
+    except RuntimeError as exc:
+        if kind != "idas" or "IDACalcIC" not in str(exc):
+            raise
+    given = dict(_integrator_opts(opts), calc_ic=False, init_xdot=list(xdot))
+    return ca.integrator("chunk_restart", kind, dae, 0.0, list(tout), given)(**args)
 
-    For the DAE, ``z_at(t, x)`` gives consistent algebraic states at each chunk start (qdd jumps where the
-    actuator acceleration does), so that IDAS's own consistency step starts from the answer.
+
+def _run_segments(kind: str, dae: dict, x0, p, grid, segs, opts: SolverOptions, progress=None, restart=None):
+    """Integrate chunk by chunk; returns states (and, for the DAE, algebraic states) on the grid.
+
+    For the DAE, ``restart(t, x) -> (z, xdot)`` gives the consistent algebraic states and state
+    derivatives at t. qdd and lam jump where the actuator acceleration does, so every chunk starts from
+    them, and a chunk's last sample records them too: at a break point the output is the right-hand
+    limit, as on the ODE path.
     """
-    xs, zs, steps, stats = [np.asarray(x0, float)], [], 0, {}
-    qs, q_off = [np.zeros(2)], np.zeros(2)
-    if z0 is not None:
-        zs.append(np.asarray(z0, float))
-    x, z = np.asarray(x0, float), z0
-    wall, cache = 0.0, {}
+    x = np.asarray(x0, float)
+    xs, qs, q_off = [x], [np.zeros(2)], np.zeros(2)
+    zs = [restart(0.0, x)[0]] if restart else None
+    steps, stats, wall, cache = 0, {}, 0.0, {}
     for t0, tout in segs:
         key = tuple(tout)
         if key not in cache:
-            cache[key] = ca.integrator("chunk", kind, dae, 0.0, list(tout), _integrator_opts(opts, kind))
+            cache[key] = ca.integrator("chunk", kind, dae, 0.0, list(tout), _integrator_opts(opts))
         F = cache[key]
         args = {"x0": x, "p": np.concatenate([p, [t0]])}
-        if z is not None:
-            args["z0"] = z_at(t0, x)
+        xdot = None
+        if restart:
+            args["z0"], xdot = restart(t0, x)
         tic = _time.perf_counter()
         try:
-            res = F(**args)
+            res = _call_chunk(F, kind, dae, tout, opts, args, xdot)
         except RuntimeError as exc:
             raise SolverError(f"{kind.upper()} failed between t = {t0:g} s and t = {t0 + tout[-1]:g} s: "
                               f"{str(exc).splitlines()[-1]}") from None
@@ -207,20 +220,20 @@ def _run_segments(kind: str, dae: dict, x0, z0, p, grid, segs, opts: SolverOptio
         for k in ("nfevals", "nlinsetups", "netfails", "nniters"):
             stats[k] = stats.get(k, 0) + int(st.get(k, 0))
         X = np.asarray(res["xf"]).reshape(len(x), -1)
-        Z = np.asarray(res["zf"]).reshape(-1, X.shape[1]) if z is not None else None
         on_grid = np.isin(np.round(tout + t0, 12), grid)
         W = np.asarray(res["qf"]).reshape(2, -1) + q_off[:, None]
         qs += list(W[:, on_grid].T)
         q_off = W[:, -1]
         xs += list(X[:, on_grid].T)
-        if Z is not None:
-            zs += list(Z[:, on_grid].T)
         x = X[:, -1]
-        z = Z[:, -1] if Z is not None else None
+        if restart:
+            Z = np.asarray(res["zf"]).reshape(-1, X.shape[1])
+            Z[:, -1] = restart(t0 + tout[-1], x)[0]
+            zs += list(Z[:, on_grid].T)
         if progress is not None:
             progress.update(float(tout[-1]))
     stats["work"] = np.array(qs)
-    return np.array(xs), (np.array(zs) if zs else None), wall, steps, stats
+    return np.array(xs), (np.array(zs) if restart else None), wall, steps, stats
 
 
 def _check_slack(tr: Trajectory, on_slack: str) -> None:
@@ -238,11 +251,11 @@ def integrate_ode(model: Model, p, actuation: ca.Function, breaks, t_end: float,
     ind = red.ind
     x0 = np.concatenate([np.asarray(q0)[ind], np.asarray(qd0)[ind]])
     grid, segs = _segments(t_end, opts.dt, breaks)
-    X, _, wall, steps, stats = _run_segments("cvodes", dae, x0, None, p, grid, segs, opts, progress)
+    X, _, wall, steps, stats = _run_segments("cvodes", dae, x0, p, grid, segs, opts, progress)
     K, nr = len(grid), len(ind)
     Mr, rhs = terms.map(K)(grid, X.T, ca.repmat(ca.DM(p), 1, K))
-    Mr, rhs = np.asarray(Mr).reshape(nr, K, nr), np.asarray(rhs)
-    p1dd = np.stack([np.linalg.solve(Mr[:, k, :], rhs[:, k]) for k in range(K)], axis=1)
+    Mr = np.asarray(Mr).reshape(nr, K, nr).transpose(1, 0, 2)
+    p1dd = np.linalg.solve(Mr, np.asarray(rhs).T[:, :, None])[:, :, 0].T
     q, qd, qdd, lam = (np.asarray(r).T for r in recover.map(K)(grid, X.T, p1dd, ca.repmat(ca.DM(p), 1, K)))
     tr = Trajectory(grid, q, qd, qdd, lam, wall, steps, "ode", stats, stats.pop("work"))
     _check_slack(tr, opts.on_slack)
@@ -265,18 +278,16 @@ def consistent_accelerations(model: Model, p, q, qd, l, v, a):
 def integrate_dae(model: Model, p, actuation: ca.Function, breaks, t_end: float,
                   q0, qd0, opts: SolverOptions, progress=None) -> Trajectory:
     dae = _dae_functions(model, actuation, opts)
-    l0, v0, a0 = (np.asarray(x).ravel() for x in actuation(0.0))
-    qdd0, lam0 = consistent_accelerations(model, p, q0, qd0, l0, v0, a0)
     x0 = np.concatenate([q0, qd0])
     grid, segs = _segments(t_end, opts.dt, breaks)
     n = model.n_q
 
-    def z_at(t, x):
+    def restart(t, x):
         l, v, a = (np.asarray(y).ravel() for y in actuation(t))
-        return np.concatenate(consistent_accelerations(model, p, x[:n], x[n:], l, v, a))
+        qdd, lam = consistent_accelerations(model, p, x[:n], x[n:], l, v, a)
+        return np.concatenate([qdd, lam]), np.concatenate([x[n:], qdd])
 
-    X, Z, wall, steps, stats = _run_segments("idas", dae, x0, np.concatenate([qdd0, lam0]), p, grid, segs, opts,
-                                             progress, z_at)
+    X, Z, wall, steps, stats = _run_segments("idas", dae, x0, p, grid, segs, opts, progress, restart)
     tr = Trajectory(grid, X[:, :n], X[:, n:], Z[:, :n], Z[:, n:], wall, steps, "dae", stats, stats.pop("work"))
     _check_slack(tr, opts.on_slack)
     return tr

@@ -38,9 +38,8 @@ def tight_pair():
     return {m: simulate(_case(*tight, f"solver={m}")) for m in ("ode", "dae")}
 
 
-@pytest.mark.xfail(strict=True, reason="measured 1.3e-6 relative at rtol 1e-10 (n=3, 2 s); the cause (IDAS error "
-                   "control of lam, or the ODE tension recovery) is not yet found: issue 3 stays open")
 def test_ode_and_dae_tensions_agree(tight_pair):
+    """Including at the 1 s switch, where the tension jumps: both must report the same (right-hand) limit."""
     a, b = tight_pair["ode"].tension.values, tight_pair["dae"].tension.values
     assert np.abs(a - b).max() / np.abs(b).max() < 1e-6
     # and the motion is not trivial: the tension swings by kilonewtons
