@@ -103,23 +103,23 @@ def _per_cable(ax, ds, var: str, scale: float) -> None:
                 ls=LINESTYLES[k % len(LINESTYLES)])
 
 
-def plot_tensions(ds, path) -> Path:
-    """Cable tensions at the platform joints vs time, kN (the paper's Figure 7).
-
-    Examples
-    --------
-    >>> # see the module example
-    """
+def _per_cable_figure(ds, path, var: str, scale: float, ylabel: str, title: str) -> Path:
+    """One panel, one line per cable, of ``var`` times ``scale`` against time."""
     import matplotlib
 
-    _require(ds, "tension")
+    _require(ds, var)
     with matplotlib.rc_context(FONT):
         fig, (ax,) = _new_figure()
-        _per_cable(ax, ds, "tension", 1e-3)
+        _per_cable(ax, ds, var, scale)
         ax.set_xlabel("time t [s]")
-        _style(ax, "tension [kN]")
-        fig.suptitle(_title("Fig. 7: cable tensions", ds))
+        _style(ax, ylabel)
+        fig.suptitle(_title(title, ds))
         return _save(fig, path)
+
+
+def plot_tensions(ds, path) -> Path:
+    """Cable tensions at the platform joints vs time, kN (the paper's Figure 7)."""
+    return _per_cable_figure(ds, path, "tension", 1e-3, "tension [kN]", "Fig. 7: cable tensions")
 
 
 def plot_pose(ds, path) -> Path:
@@ -149,22 +149,9 @@ def plot_pose(ds, path) -> Path:
 
 
 def plot_displacement(ds, path) -> Path:
-    """Axial displacement of each cable's platform end u_i(1, t), mm (the paper's Figure 8).
-
-    Examples
-    --------
-    >>> # see the module example
-    """
-    import matplotlib
-
-    _require(ds, "u_end")
-    with matplotlib.rc_context(FONT):
-        fig, (ax,) = _new_figure()
-        _per_cable(ax, ds, "u_end", 1e3)
-        ax.set_xlabel("time t [s]")
-        _style(ax, "end displacement u(1, t) [mm]")
-        fig.suptitle(_title("Fig. 8: cable end displacement", ds))
-        return _save(fig, path)
+    """Axial displacement of each cable's platform end u_i(1, t), mm (the paper's Figure 8)."""
+    return _per_cable_figure(ds, path, "u_end", 1e3, "end displacement u(1, t) [mm]",
+                             "Fig. 8: cable end displacement")
 
 
 def _mode_label(ds, mode: str | None) -> str:

@@ -126,16 +126,18 @@ def _boolean(key, value) -> bool:
     return value
 
 
-def _string(key, value) -> str:
-    if not isinstance(value, str):
-        raise ScenarioError(f"{key} = {value!r}: expected a string, got {type(value).__name__}")
+def _of_type(key, value, kind, what: str):
+    if not isinstance(value, kind):
+        raise ScenarioError(f"{key} = {value!r}: expected {what}, got {type(value).__name__}")
     return value
+
+
+def _string(key, value) -> str:
+    return _of_type(key, value, str, "a string")
 
 
 def _table(key, value) -> Mapping:
-    if not isinstance(value, Mapping):
-        raise ScenarioError(f"{key} = {value!r}: expected a table, got {type(value).__name__}")
-    return value
+    return _of_type(key, value, Mapping, "a table")
 
 
 def _check_keys(section: str, table: Mapping, allowed: Iterable[str]) -> None:
