@@ -171,8 +171,14 @@ def _segments(t_end: float, dt: float, breaks, chunk: float = 1.0):
     return grid, segs
 
 
-def _integrator_opts(opts: SolverOptions) -> dict:
-    return {"reltol": opts.rtol, "abstol": opts.atol, "max_num_steps": opts.max_steps}
+def _integrator_opts(opts: SolverOptions, kind: str) -> dict:
+    out = {"reltol": opts.rtol, "abstol": opts.atol, "max_num_steps": opts.max_steps}
+    if kind == "idas":
+        # qdd and lam are functions of (q, qd) (index 1); holding them to the error test as well fails
+        # Newton's convergence or takes too many steps at tight tolerances (measured: IDA_CONV_FAIL at
+        # rtol 1e-10 on paper-swing n = 10), while controlling only (q, qd) gives tensions within 7e-8
+        out["suppress_algebraic"] = True
+    return out
 
 
 def _call_chunk(F, kind, dae, tout, opts, args, xdot):
@@ -183,7 +189,7 @@ def _call_chunk(F, kind, dae, tout, opts, args, xdot):
     except RuntimeError as exc:
         if kind != "idas" or "IDACalcIC" not in str(exc):
             raise
-    given = dict(_integrator_opts(opts), calc_ic=False, init_xdot=list(xdot))
+    given = dict(_integrator_opts(opts, kind), calc_ic=False, init_xdot=list(xdot))
     return ca.integrator("chunk_restart", kind, dae, 0.0, list(tout), given)(**args)
 
 
@@ -202,7 +208,7 @@ def _run_segments(kind: str, dae: dict, x0, p, grid, segs, opts: SolverOptions, 
     for t0, tout in segs:
         key = tuple(tout)
         if key not in cache:
-            cache[key] = ca.integrator("chunk", kind, dae, 0.0, list(tout), _integrator_opts(opts))
+            cache[key] = ca.integrator("chunk", kind, dae, 0.0, list(tout), _integrator_opts(opts, kind))
         F = cache[key]
         args = {"x0": x, "p": np.concatenate([p, [t0]])}
         xdot = None
