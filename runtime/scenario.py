@@ -78,6 +78,7 @@ SOLVER_DEFAULTS: dict[str, Any] = {
     "start": "impulsive",
     "on_slack": "error",
     "max_steps": 100000,
+    "max_step": 0.0,
 }
 
 OUTPUT_DEFAULTS: dict[str, Any] = {"dir": None, "plots": True}  # dir None: results/<name>
@@ -343,6 +344,7 @@ def _resolve_solver(raw: Mapping, t_end: float, constraint: str) -> dict:
         "start": _choice("solver.start", cfg["start"], STARTS),
         "on_slack": _choice("solver.on_slack", cfg["on_slack"], ON_SLACK),
         "max_steps": _integer("solver.max_steps", cfg["max_steps"]),
+        "max_step": _number("solver.max_step", cfg["max_step"], low=0.0),
     }
     if out["method"] == "ode" and constraint == "exact":
         raise ScenarioError("solver.method = 'ode' needs model.constraint = 'linear': the exact constraint has no "

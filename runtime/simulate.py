@@ -26,7 +26,7 @@ from .statics import static_equilibrium
 def solver_options(sc: Scenario) -> SolverOptions:
     s = sc.solver
     return SolverOptions(method=s["method"], rtol=s["rtol"], atol=s["atol"], dt=s["dt"],
-                         max_steps=s["max_steps"], on_slack=s["on_slack"])
+                         max_steps=s["max_steps"], max_step=s["max_step"], on_slack=s["on_slack"])
 
 
 def check_sheaves_stay_on_cable(sc: Scenario, l: np.ndarray) -> None:

@@ -48,6 +48,7 @@ class SolverOptions:
     atol: float = 1e-9
     dt: float = 0.01
     max_steps: int = 100000
+    max_step: float = 0.0  # s; 0: no limit
     baumgarte_w: float = 20.0
     baumgarte_zeta: float = 1.0
     on_slack: str = "error"
@@ -173,6 +174,8 @@ def _segments(t_end: float, dt: float, breaks, chunk: float = 1.0):
 
 def _integrator_opts(opts: SolverOptions, kind: str) -> dict:
     out = {"reltol": opts.rtol, "abstol": opts.atol, "max_num_steps": opts.max_steps}
+    if opts.max_step > 0:
+        out["max_step_size"] = opts.max_step
     if kind == "idas":
         # qdd and lam are functions of (q, qd) (index 1); holding them to the error test as well fails
         # Newton's convergence or takes too many steps at tight tolerances (measured: IDA_CONV_FAIL at
@@ -183,14 +186,16 @@ def _integrator_opts(opts: SolverOptions, kind: str) -> dict:
 
 def _call_chunk(F, kind, dae, tout, opts, args, xdot):
     """One chunk; IDAS's consistency search (IDACalcIC) can fail on values that are consistent already
-    to round-off, in which case the chunk restarts from them as given."""
+    to round-off, in which case the chunk restarts from them as given. Returns the result and the
+    integrator that produced it (for its statistics)."""
     try:
-        return F(**args)
+        return F(**args), F
     except RuntimeError as exc:
         if kind != "idas" or "IDACalcIC" not in str(exc):
             raise
     given = dict(_integrator_opts(opts, kind), calc_ic=False, init_xdot=list(xdot))
-    return ca.integrator("chunk_restart", kind, dae, 0.0, list(tout), given)(**args)
+    G = ca.integrator("chunk_restart", kind, dae, 0.0, list(tout), given)
+    return G(**args), G
 
 
 def _run_segments(kind: str, dae: dict, x0, p, grid, segs, opts: SolverOptions, progress=None, restart=None):
@@ -216,12 +221,12 @@ def _run_segments(kind: str, dae: dict, x0, p, grid, segs, opts: SolverOptions, 
             args["z0"], xdot = restart(t0, x)
         tic = _time.perf_counter()
         try:
-            res = _call_chunk(F, kind, dae, tout, opts, args, xdot)
+            res, used = _call_chunk(F, kind, dae, tout, opts, args, xdot)
         except RuntimeError as exc:
             raise SolverError(f"{kind.upper()} failed between t = {t0:g} s and t = {t0 + tout[-1]:g} s: "
                               f"{str(exc).splitlines()[-1]}") from None
         wall += _time.perf_counter() - tic
-        st = F.stats()
+        st = used.stats()
         steps += int(st.get("nsteps", 0))
         for k in ("nfevals", "nlinsetups", "netfails", "nniters"):
             stats[k] = stats.get(k, 0) + int(st.get(k, 0))

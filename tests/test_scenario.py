@@ -30,7 +30,7 @@ def test_defaults_are_the_papers():
     assert np.allclose(sc.joint_positions, [[a, a, 0], [-a, a, 0], [-a, -a, 0], [a, -a, 0]], rtol=1e-15, atol=0)
     assert sc.t_end == 20.0
     assert sc.solver == {"method": "ode", "rtol": 1e-6, "atol": 1e-9, "dt": 0.01, "start": "impulsive",
-                         "on_slack": "error", "max_steps": 100000}
+                         "on_slack": "error", "max_steps": 100000, "max_step": 0.0}
     assert sc.actuators == paper_actuation().config()
     assert sc.output == {"dir": "results/scenario", "plots": True}
 
