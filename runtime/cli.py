@@ -3,6 +3,7 @@
     cableswing simulate  [SCENARIO | --case NAME] [--set key=value ...] [--out DIR] [--no-plots]
     cableswing statics   [SCENARIO | --case NAME] [--set ...] [--json]
     cableswing crosscheck [SCENARIO | --case NAME] [--set ...] [--json]
+    cableswing modes     [SCENARIO | --case NAME] [--set ...] [--count K] [--json] [--out DIR]
     cableswing cases
 """
 from __future__ import annotations
@@ -92,6 +93,32 @@ def cmd_crosscheck(args) -> int:
     return 0
 
 
+def cmd_modes(args) -> int:
+    from .modes import modal_analysis, to_dict
+    # nothing is integrated; the DAE path accepts both constraint variants, so `--set constraint=exact`
+    # needs no `--set solver=dae` here
+    args.set = [*(args.set or []), "solver=dae"]
+    sc = _scenario(args)
+    model = load_model(**sc.model_spec())
+    p = sc.parameter_values(model.p_names)
+    l0 = np.asarray(sc.actuation().function()(0.0)[0]).ravel()
+    res = modal_analysis(model, p, l0)
+    files = []
+    if args.out:
+        from .plots import plot_modes
+        files.append(plot_modes(res, Path(args.out) / "modes.png", count=min(args.count, 8)))
+    if args.json:
+        print(json.dumps(to_dict(res, args.count), indent=1))
+        return 0
+    print(f"{model.name}: undamped modes about the static state at l = {l0.tolist()} m, actuators held")
+    print(" mode   frequency [Hz]  label          platform share of kinetic energy")
+    for k in range(min(args.count, len(res.frequencies_hz))):
+        print(f"{k + 1:5d} {res.frequencies_hz[k]:16.6f}  {res.labels[k]:14s} {res.platform_fraction[k]:6.3f}")
+    for f in files:
+        print(f"wrote {f}")
+    return 0
+
+
 def cmd_cases(args) -> int:
     for name in list_cases():
         print(f"{name:14s} {load_case(name).description}")
@@ -121,6 +148,12 @@ def parser() -> argparse.ArgumentParser:
     _common(s)
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_crosscheck)
+    s = sub.add_parser("modes", help="undamped small-oscillation frequencies and mode shapes, actuators held")
+    _common(s)
+    s.add_argument("--count", type=int, default=12, help="modes to list (JSON: frequencies_hz has all)")
+    s.add_argument("--json", action="store_true")
+    s.add_argument("--out", help="folder for modes.png (the lowest mode shapes)")
+    s.set_defaults(func=cmd_modes)
     s = sub.add_parser("cases", help="list the named cases")
     s.set_defaults(func=cmd_cases)
     return ap

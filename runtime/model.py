@@ -42,6 +42,17 @@ def generated_dir() -> Path:
     return Path(os.environ.get("CABLESWING_GENERATED", GENERATED_DIR))
 
 
+def model_dirs() -> list[Path]:
+    """Where models are looked up, in order: generated_dir(), then CABLESWING_MODEL_PATH.
+
+    CABLESWING_MODEL_PATH lists extra folders (separated like PATH) that hold
+    models generated with ``--out``, e.g. n = 16 for a convergence study,
+    without adding them to the committed set.
+    """
+    extra = [Path(d) for d in os.environ.get("CABLESWING_MODEL_PATH", "").split(os.pathsep) if d]
+    return [generated_dir(), *extra]
+
+
 def available_models(root: Path | None = None) -> list[str]:
     root = Path(root or generated_dir())
     return sorted(p.parent.name for p in root.glob("*/manifest.json"))
@@ -131,6 +142,8 @@ def load_model(n: int = 10, basis: str = "paper", constraint: str = "linear",
                sheaves: tuple[int, ...] = PAPER_SHEAVES, root: Path | None = None) -> Model:
     """Load the generated model for these structural choices.
 
+    Looks in ``root`` if given, else in :func:`model_dirs`.
+
     Raises
     ------
     ModelNotFoundError
@@ -140,9 +153,11 @@ def load_model(n: int = 10, basis: str = "paper", constraint: str = "linear",
     """
     sheaves = tuple(int(s) for s in sheaves)
     name = model_name(n, basis, constraint, sheaves)
-    path = Path(root or generated_dir()) / name
-    if not (path / "manifest.json").exists():
-        raise ModelNotFoundError(f"model {name} is not generated in {path.parent}: run "
-                                 f"`{_generate_command(n, basis, constraint, sheaves)}` "
-                                 f"(`make model` writes the default set)")
-    return load_model_dir(path)
+    roots = [Path(root)] if root else model_dirs()
+    for folder in roots:
+        if (folder / name / "manifest.json").exists():
+            return load_model_dir(folder / name)
+    raise ModelNotFoundError(f"model {name} is not generated in {', '.join(map(str, roots))}: run "
+                             f"`{_generate_command(n, basis, constraint, sheaves)}` "
+                             "(`make model` writes the default set; add `--out DIR` and list DIR in "
+                             "CABLESWING_MODEL_PATH to keep it out of generated/)")

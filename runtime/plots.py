@@ -213,3 +213,57 @@ def plot_all(ds, out_dir) -> list[Path]:
     """
     out_dir = Path(out_dir)
     return [fn(ds, out_dir / name) for name, fn in FIGURES.items()]
+
+
+def _grid_figure(nrows: int, ncols: int, height: float, width: float = FIGSIZE[0]):
+    """A Figure with an Agg canvas and an (nrows, ncols) array of axes."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(nrows, ncols, squeeze=False)
+
+
+def plot_modes(res, path, count: int = 6) -> Path:
+    """The lowest mode shapes: u_i(xi) along every cable (left) and the platform's motion (right).
+
+    Parameters
+    ----------
+    res : cableswing.runtime.modes.ModalResult
+    path : path-like
+        PNG to write.
+    count : int
+        Number of modes, lowest first.
+    """
+    import matplotlib
+
+    from .modes import POSE, cable_profiles, joint_radius
+
+    model, xi = res.model, np.linspace(0.0, 1.0, 101)
+    count = min(count, len(res.frequencies_hz))
+    r = joint_radius(model, res.p)
+    with matplotlib.rc_context(FONT):
+        fig, axes = _grid_figure(count, 2, height=1.9 * count + 0.8, width=9.0)
+        for k in range(count):
+            shape = res.shapes[:, k]
+            u = cable_profiles(model, res.p, shape, xi)
+            ax_u, ax_p = axes[k]
+            for i in range(model.m):
+                ax_u.plot(xi, u[:, i], lw=1.5, ls=LINESTYLES[i % len(LINESTYLES)], label=f"cable {i + 1}")
+            ax_u.set_ylabel("u [-]")
+            ax_u.set_ylim(-1.1, 1.1)  # shapes are normalised; round-off in the pendulum modes stays flat
+            ax_u.set_title(f"mode {k + 1}: {res.frequencies_hz[k]:.4g} Hz, {res.labels[k]}", loc="left")
+            ax_u.grid(True, alpha=0.3)
+            pose = shape[[model.q_names.index(n) for n in POSE]]
+            # rotations times the joint radius: the joints' displacement, comparable with x, y, z
+            ax_p.bar(range(6), pose * np.array([1, 1, 1, r, r, r]), color="tab:gray")
+            ax_p.set_xticks(range(6), ["x", "y", "z", "r\u03b1", "r\u03b2", "r\u03b3"])
+            ax_p.axhline(0.0, color="k", lw=0.6)
+            ax_p.set_ylim(-1.05, 1.05)
+            ax_p.grid(True, alpha=0.3, axis="y")
+        axes[-1, 0].set_xlabel("xi = s / L (0: actuator, 1: platform)")
+        axes[0, 0].legend(loc="lower left", fontsize=8, ncols=2)
+        axes[0, 1].set_title("platform (r: joint radius)", loc="left")
+        fig.suptitle(f"Lowest mode shapes - {model.name} (largest joint or cable displacement 1)")
+        return _save(fig, path)

@@ -64,3 +64,31 @@ def models():
         return cache[key]
 
     return get
+
+
+@pytest.fixture(scope="session")
+def large_models(request, models):
+    """Models beyond the committed n <= 12 (issue 4 needs n = 16): from CABLESWING_MODEL_PATH, or
+    generated once into pytest's cache folder (about 15 s for n = 16, both bases) and reused after."""
+    import os
+    import subprocess
+    import sys
+
+    from cableswing.runtime.model import ModelNotFoundError
+
+    folder = request.config.cache.mkdir("cableswing-models")
+
+    def get(n, basis="paper", constraint="linear"):
+        try:
+            return models(n, basis, constraint)
+        except ModelNotFoundError:
+            pass
+        try:
+            return load_model(n, basis, constraint, root=folder)
+        except ModelNotFoundError:
+            cmd = [sys.executable, "-m", "cableswing.modeling.generate", "--n", str(n), "--basis", basis,
+                   "--constraint", constraint, "--jobs", "1", "--out", str(folder)]
+            subprocess.run(cmd, check=True, capture_output=True, env=dict(os.environ, PYTHONHASHSEED="0"))
+            return load_model(n, basis, constraint, root=folder)
+
+    return get
