@@ -4,6 +4,9 @@
     cableswing statics   [SCENARIO | --case NAME] [--set ...] [--json]
     cableswing crosscheck [SCENARIO | --case NAME] [--set ...] [--json]
     cableswing modes     [SCENARIO | --case NAME] [--set ...] [--count K] [--json] [--out DIR]
+    cableswing amplitude-study [SCENARIO | --case NAME] [--amplitudes 0.05,0.1,...] [--set ...] [--out DIR] [--json]
+    cableswing converge  [SCENARIO | --case NAME] [--modes 1,2,4,...] [--basis paper,enriched] [--set ...]
+                         [--out DIR] [--json] [--no-simulate]
     cableswing cases
 """
 from __future__ import annotations
@@ -119,6 +122,51 @@ def cmd_modes(args) -> int:
     return 0
 
 
+def _floats(text: str) -> list[float]:
+    return [float(x) for x in text.split(",") if x]
+
+
+def cmd_amplitude_study(args) -> int:
+    from .plots import plot_amplitude_study
+    from .studies import MEASURES, amplitude_study, first_departure, to_json
+    sc = _scenario(args)
+    rows = amplitude_study(sc, _floats(args.amplitudes), progress=None if args.json else print)
+    out = Path(args.out or f"results/{sc.name}-amplitude")
+    png = plot_amplitude_study(rows, out / "amplitude_study.png")
+    res = {"rows": rows, "first_amplitude_over_1_percent": {k: first_departure(rows, k)
+                                                             for k in (*MEASURES, "tension_pointwise")},
+           "overrides": args.set or []}
+    (out / "amplitude_study.json").write_text(to_json(res))
+    if args.json:
+        print(to_json(res))
+    else:
+        for k, v in res["first_amplitude_over_1_percent"].items():
+            print(f"{k}: first over 1 % at amplitude {v if v is not None else 'none in the sweep'} m")
+        print(f"wrote {png}, {out / 'amplitude_study.json'}")
+    return 0
+
+
+def cmd_converge(args) -> int:
+    from .plots import plot_convergence_errors, plot_convergence_histories
+    from .studies import convergence_study, to_json
+    sc = _scenario(args)
+    ns = [int(x) for x in args.modes.split(",")]
+    study = convergence_study(sc, ns, args.basis.split(","), simulate_runs=not args.no_simulate,
+                              progress=None if args.json else print)
+    out = Path(args.out or f"results/{sc.name}-converge")
+    files = [plot_convergence_errors(study, out / "convergence_errors.png")]
+    if not args.no_simulate:
+        files.append(plot_convergence_histories(study, out / "convergence_histories.png"))
+    study["overrides"] = args.set or []
+    (out / "convergence.json").write_text(to_json(study))
+    if args.json:
+        print(to_json(study))
+    else:
+        for f in (*files, out / "convergence.json"):
+            print(f"wrote {f}")
+    return 0
+
+
 def cmd_cases(args) -> int:
     for name in list_cases():
         print(f"{name:14s} {load_case(name).description}")
@@ -154,6 +202,20 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.add_argument("--out", help="folder for modes.png (the lowest mode shapes)")
     s.set_defaults(func=cmd_modes)
+    s = sub.add_parser("amplitude-study", help="linear vs exact constraints over growing actuator amplitude (DAE)")
+    _common(s)
+    s.add_argument("--amplitudes", default="0.05,0.1,0.2,0.3,0.4,0.5,0.6,0.8,1.0", help="m, comma-separated")
+    s.add_argument("--out", help="folder for amplitude_study.png and .json")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_amplitude_study)
+    s = sub.add_parser("converge", help="convergence in the number of modes: runs, frequencies, stretch")
+    _common(s)
+    s.add_argument("--modes", default="1,2,4,6,8,10,12,16", help="n values, comma-separated")
+    s.add_argument("--basis", default="paper,enriched", help="paper, enriched or both")
+    s.add_argument("--out", help="folder for the plots and convergence.json")
+    s.add_argument("--json", action="store_true")
+    s.add_argument("--no-simulate", action="store_true", help="frequencies and stretch only, no time runs")
+    s.set_defaults(func=cmd_converge)
     s = sub.add_parser("cases", help="list the named cases")
     s.set_defaults(func=cmd_cases)
     return ap

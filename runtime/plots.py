@@ -267,3 +267,76 @@ def plot_modes(res, path, count: int = 6) -> Path:
         axes[0, 1].set_title("platform (r: joint radius)", loc="left")
         fig.suptitle(f"Lowest mode shapes - {model.name} (largest joint or cable displacement 1)")
         return _save(fig, path)
+
+
+def plot_amplitude_study(rows, path, limit: float = 0.01) -> Path:
+    """Linear against exact constraints vs actuator amplitude: relative differences, log scale, 1 % line."""
+    import matplotlib
+
+    from .studies import MEASURES
+
+    ok = [r for r in rows if "relative_difference" in r]
+    amp = np.array([r["amplitude_m"] for r in ok])
+    with matplotlib.rc_context(FONT):
+        fig, (ax,) = _new_figure()
+        for k, key in enumerate((*MEASURES, "tension_pointwise")):
+            ax.semilogy(amp, [r["relative_difference"][key] for r in ok], marker="o", lw=1.5,
+                        ls=LINESTYLES[k % len(LINESTYLES)], label=key.replace("_", " "))
+        ax.axhline(limit, color="k", lw=1.0, ls=":", label=f"{limit:.0%}")
+        for r in rows:
+            if r["errors"]:
+                ax.axvline(r["amplitude_m"], color="tab:red", lw=0.8, alpha=0.5)
+        ax.set_xlabel("actuator amplitude [m] (red lines: runs that failed)")
+        _style(ax, "|linear - exact| / |exact|")
+        fig.suptitle("Linear vs exact constraints (cable 1 tension, roll)")
+        return _save(fig, path)
+
+
+def plot_convergence_histories(study, path) -> Path:
+    """u_end and tension of cable 1 vs time, one line per n, one column per basis."""
+    import matplotlib
+
+    runs = {k: r for k, r in study["runs"].items() if r.ds is not None}
+    bases = sorted({b for b, _ in runs}, key=["paper", "enriched"].index)
+    with matplotlib.rc_context(FONT):
+        fig, axes = _grid_figure(2, len(bases), height=6.5, width=6.0 * len(bases))
+        for j, basis in enumerate(bases):
+            for n in sorted(n for b, n in runs if b == basis):
+                ds = runs[basis, n].ds
+                t = ds["time"].values
+                axes[0, j].plot(t, ds.u_end.sel(cable=1).values * 1e3, lw=0.9, label=f"n = {n}")
+                axes[1, j].plot(t, ds.tension.sel(cable=1).values * 1e-3, lw=0.9, label=f"n = {n}")
+            axes[0, j].set_title(f"{basis} basis", loc="left")
+            axes[1, j].set_xlabel("time t [s]")
+            for ax, lab in zip(axes[:, j], ("u_end, cable 1 [mm]", "tension, cable 1 [kN]")):
+                ax.set_ylabel(lab)
+                ax.grid(True, alpha=0.3)
+        axes[0, -1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+        fig.suptitle("Convergence in the number of modes: cable 1")
+        return _save(fig, path)
+
+
+def plot_convergence_errors(study, path) -> Path:
+    """Relative errors vs n, both bases on one log plot: frequencies and stretch vs exact, range vs reference."""
+    import matplotlib
+
+    colors = {"tilt about x": "tab:blue", "bounce": "tab:orange", "cable": "tab:green",
+              "static_stretch": "tab:purple", "tension_range": "tab:gray"}
+    styles = {"paper": "-", "enriched": "--"}
+    pts = study["points"]
+    with matplotlib.rc_context(FONT):
+        fig, (ax,) = _new_figure(height=5.5)
+        for basis in styles:
+            mine = [p for p in pts if p["basis"] == basis]
+            for key, color in colors.items():
+                xy = [(p["n"], p["relative_error"].get(key, np.nan)) for p in mine]
+                xy = [(n, e) for n, e in xy if np.isfinite(e) and e > 0]
+                if xy:
+                    ax.loglog(*zip(*xy), color=color, ls=styles[basis], marker="o", ms=3.5,
+                              label=f"{key.replace('_', ' ')}, {basis}")
+        for lim in (1e-2, 1e-3):
+            ax.axhline(lim, color="k", lw=0.8, ls=":")
+        ax.set_xlabel("modes per cable n")
+        _style(ax, "relative error")
+        fig.suptitle(f"Errors vs exact (frequencies, stretch); tension range vs {study['tension_reference']}")
+        return _save(fig, path)
