@@ -180,6 +180,16 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="override a scenario key, e.g. --set n=10 --set solver=dae (repeatable)")
 
 
+def _analysis(sub, name: str, func, help_text: str, out_help: str) -> argparse.ArgumentParser:
+    """A subcommand with the scenario options, --json and --out."""
+    s = sub.add_parser(name, help=help_text)
+    _common(s)
+    s.add_argument("--json", action="store_true")
+    s.add_argument("--out", help=out_help)
+    s.set_defaults(func=func)
+    return s
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="cableswing", description="Dynamics of platforms swung by driven cables.")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -196,26 +206,18 @@ def parser() -> argparse.ArgumentParser:
     _common(s)
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_crosscheck)
-    s = sub.add_parser("modes", help="undamped small-oscillation frequencies and mode shapes, actuators held")
-    _common(s)
+    s = _analysis(sub, "modes", cmd_modes, "undamped small-oscillation frequencies and mode shapes, actuators held",
+                  "folder for modes.png (the lowest mode shapes)")
     s.add_argument("--count", type=int, default=12, help="modes to list (JSON: frequencies_hz has all)")
-    s.add_argument("--json", action="store_true")
-    s.add_argument("--out", help="folder for modes.png (the lowest mode shapes)")
-    s.set_defaults(func=cmd_modes)
-    s = sub.add_parser("amplitude-study", help="linear vs exact constraints over growing actuator amplitude (DAE)")
-    _common(s)
+    s = _analysis(sub, "amplitude-study", cmd_amplitude_study,
+                  "linear vs exact constraints over growing actuator amplitude (DAE)",
+                  "folder for amplitude_study.png and .json")
     s.add_argument("--amplitudes", default="0.05,0.1,0.2,0.3,0.4,0.5,0.6,0.8,1.0", help="m, comma-separated")
-    s.add_argument("--out", help="folder for amplitude_study.png and .json")
-    s.add_argument("--json", action="store_true")
-    s.set_defaults(func=cmd_amplitude_study)
-    s = sub.add_parser("converge", help="convergence in the number of modes: runs, frequencies, stretch")
-    _common(s)
+    s = _analysis(sub, "converge", cmd_converge, "convergence in the number of modes: runs, frequencies, stretch",
+                  "folder for the plots and convergence.json")
     s.add_argument("--modes", default="1,2,4,6,8,10,12,16", help="n values, comma-separated")
     s.add_argument("--basis", default="paper,enriched", help="paper, enriched or both")
-    s.add_argument("--out", help="folder for the plots and convergence.json")
-    s.add_argument("--json", action="store_true")
     s.add_argument("--no-simulate", action="store_true", help="frequencies and stretch only, no time runs")
-    s.set_defaults(func=cmd_converge)
     s = sub.add_parser("cases", help="list the named cases")
     s.set_defaults(func=cmd_cases)
     return ap
