@@ -3,6 +3,9 @@
     cableswing simulate  [SCENARIO | --case NAME] [--set key=value ...] [--out DIR] [--no-plots]
     cableswing statics   [SCENARIO | --case NAME] [--set ...] [--json]
     cableswing crosscheck [SCENARIO | --case NAME] [--set ...] [--json]
+    cableswing study     [SCENARIO | --case NAME] [--set ...] --ranges RANGES --samples N
+                         [--method sobol|morris] [--outputs a,b] [--workers K] [--scheduler ADDR|local]
+                         [--out DIR] [--resume] [--seed S]
     cableswing cases
 """
 from __future__ import annotations
@@ -92,6 +95,52 @@ def cmd_crosscheck(args) -> int:
     return 0
 
 
+def _print_study(ds) -> None:
+    a = json.loads(ds.attrs["analysis"])
+    failed = np.flatnonzero(ds.status.values == 2)
+    print(f"{ds.attrs['method']} study: {ds.sizes['run']} runs, {failed.size} failed; "
+          f"{ds.attrs['wall_s']:.1f} s on {ds.attrs['backend']} ({ds.attrs['runs_per_s']:.2f} runs/s)")
+    for row in failed[:5]:
+        print(f"  run {row} failed: {ds.reason.values[row]}")
+    if a.get("note"):
+        print(f"analysis: {a['note']}")
+    names = ("S1", "ST") if ds.attrs["method"] == "sobol" else ("mu_star", "sigma")
+    if names[0] not in ds:
+        return
+    for out in ds.output.values:
+        print(f"{out} [{ds.unit.sel(output=out).values}]")
+        for par in ds.parameter.values:
+            vals = "  ".join(f"{n} {_index_text(ds, n, out, par)}" for n in names)
+            print(f"  {par:24s} {vals}")
+
+
+def _index_text(ds, name: str, out: str, par: str) -> str:
+    value = f"{float(ds[name].sel(output=out, parameter=par)):10.4g}"
+    conf = f"{name}_conf"
+    return value + (f" +- {float(ds[conf].sel(output=out, parameter=par)):8.2g}" if conf in ds else "")
+
+
+def cmd_study(args) -> int:
+    from .ranges import load_ranges
+    from .study import PLOT_FILE, RESULT_FILE, run_study
+    sc = _scenario(args)
+    params = load_ranges(args.ranges, sc)
+    out = Path(args.out or f"{sc.output['dir']}-{args.method}")
+    outputs = [o.strip() for o in args.outputs.split(",") if o.strip()]
+    try:
+        ds = run_study(sc, args.method, params, args.samples, outputs, workers=args.workers,
+                       scheduler=args.scheduler, out=out, resume=args.resume, seed=args.seed)
+    except KeyboardInterrupt:
+        print(f"cableswing: interrupted; the finished runs are in {out / RESULT_FILE}: rerun with --resume "
+              "to continue", file=sys.stderr)
+        return 130
+    _print_study(ds)
+    for name in (RESULT_FILE, PLOT_FILE):
+        if (out / name).exists():
+            print(f"wrote {out / name}")
+    return 0
+
+
 def cmd_cases(args) -> int:
     for name in list_cases():
         print(f"{name:14s} {load_case(name).description}")
@@ -121,6 +170,22 @@ def parser() -> argparse.ArgumentParser:
     _common(s)
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_crosscheck)
+    s = sub.add_parser("study", help="global sensitivity (Sobol' or Morris) over parameter ranges")
+    _common(s)
+    s.add_argument("--ranges", required=True,
+                   help="ranges TOML file ([NAME] low/high or relative), or a shipped one: paper-swing")
+    s.add_argument("--method", choices=("sobol", "morris"), default="sobol")
+    s.add_argument("--samples", type=int, required=True,
+                   help="Sobol' base samples N (N (k + 2) runs) or Morris trajectories (N (k + 1) runs)")
+    s.add_argument("--outputs", default="peak_tension",
+                   help="comma-separated outputs: peak_tension[_i], tension_range[_i], peak_roll, peak_pitch, "
+                        "rms_u_end[_i], tension_at:T[_i] (default peak_tension)")
+    s.add_argument("--workers", type=int, default=1, help="local worker processes (or Dask LocalCluster workers)")
+    s.add_argument("--scheduler", help="Dask scheduler address tcp://host:port, or 'local' for a local cluster")
+    s.add_argument("--out", help="output folder (default: the scenario's output.dir + '-METHOD')")
+    s.add_argument("--resume", action="store_true", help="continue the study in --out after an interruption")
+    s.add_argument("--seed", type=int, default=0, help="sampling and bootstrap seed")
+    s.set_defaults(func=cmd_study)
     s = sub.add_parser("cases", help="list the named cases")
     s.set_defaults(func=cmd_cases)
     return ap

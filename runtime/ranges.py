@@ -46,9 +46,11 @@ Examples
 from __future__ import annotations
 
 import copy
+import difflib
 import re
 import tomllib
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -77,9 +79,9 @@ class StudyParameter:
 
 def allowed_names(sc: Scenario) -> str:
     """The parameter names a study of ``sc`` may use, as one line for error messages."""
-    per = ", ".join(PER_CABLE)
+    per, per_i = ", ".join(PER_CABLE), ", ".join(f"{k}_<i>" for k in PER_CABLE)
     acts = ", ".join(sc.actuators)
-    return (f"{', '.join(SCALARS)}, {', '.join(INERTIA)}; {per} (all cables) or <key>_<i> (cable i = 1..{sc.m}); "
+    return (f"{', '.join(SCALARS)}, {', '.join(INERTIA)}; {per} (all cables) or {per_i} (cable i = 1..{sc.m}); "
             f"sheave_m, sheave_m_<i>, sheave_m_<i>_<j>, sheave_s_<i>_<j>; profile keys "
             f"({', '.join(NUMERIC_PROFILE_KEYS)}) or actuators.<NAME>.<key> (NAME: {acts})")
 
@@ -176,9 +178,10 @@ def slots(sc: Scenario, name: str) -> list:
             if len(rest) <= 1:
                 cables = [_index(sc, name, rest[0], sc.m, "cable")] if rest else range(sc.m)
                 return [(f"model.{key}", (c,)) for c in cables]
-    from .profiles import unknown_key_message
-    raise RangesError(f"study parameter: {unknown_key_message(name, [*SCALARS, *INERTIA, *PER_CABLE, 'sheave_m'])}"
-                      f". Allowed forms: {allowed_names(sc)}")
+    close = difflib.get_close_matches(name, [*SCALARS, *INERTIA, *PER_CABLE, *SHEAVE_KEYS, *NUMERIC_PROFILE_KEYS],
+                                      n=2)
+    hint = f"; did you mean {' or '.join(map(repr, close))}?" if close else ""
+    raise RangesError(f"unknown study parameter {name!r}{hint} Allowed forms: {allowed_names(sc)}")
 
 
 def nominal(sc: Scenario, name: str) -> float:
@@ -278,13 +281,35 @@ def parse_ranges(table: Mapping, sc: Scenario) -> list[StudyParameter]:
     return params
 
 
+def shipped_ranges() -> list[str]:
+    """Names of the ranges files shipped with the cases (``cases/ranges/NAME.toml``).
+
+    Examples
+    --------
+    >>> shipped_ranges()
+    ['paper-swing']
+    """
+    folder = resources.files(__package__) / "cases" / "ranges"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
 def load_ranges(path: str | Path, sc: Scenario) -> list[StudyParameter]:
-    """Read and validate a ranges TOML file (see the module docstring)."""
+    """Read and validate a ranges TOML file (see the module docstring), or a shipped one by name.
+
+    Examples
+    --------
+    >>> from cableswing.runtime.scenario import load_case
+    >>> [p.name for p in load_ranges("paper-swing", load_case("paper-swing"))][:3]
+    ['m_c', 'I_xx', 'E']
+    """
     path = Path(path)
+    if not path.exists() and str(path) in shipped_ranges():
+        path = resources.files(__package__) / "cases" / "ranges" / f"{path}.toml"
     try:
         table = tomllib.loads(path.read_text())
     except OSError as exc:
-        raise RangesError(f"ranges file {str(path)!r}: cannot read ({exc.strerror})") from None
+        raise RangesError(f"ranges file {str(path)!r}: cannot read ({exc.strerror}); shipped ranges: "
+                          f"{', '.join(shipped_ranges())}") from None
     except tomllib.TOMLDecodeError as exc:
         raise RangesError(f"ranges file {str(path)!r}: invalid TOML ({exc})") from None
     return parse_ranges(table, sc)

@@ -399,7 +399,8 @@ def plot_indices(ds: xr.Dataset, path: Path) -> Path:
             ax.grid(True, axis="y", alpha=0.3)
             ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
         axes[-1].set_xticks(x, list(ds.parameter.values), rotation=30, ha="right")
-        fig.suptitle(f"{ds.attrs['method'].capitalize()} study: {_counts(ds)['runs']} runs")
+        title = "Sobol'" if sobol else "Morris"
+        fig.suptitle(f"{title} study: {_counts(ds)['runs']} runs, {_counts(ds)['failed']} failed")
         return _save(fig, path)
 
 
