@@ -37,8 +37,10 @@ Examples
 --------
 >>> import numpy as np
 >>> from cableswing.runtime.ranges import StudyParameter
+>>> def linear(x):  # y = x_1 + 3 x_2: Morris' mu* is known in closed form
+...     return np.array([x[0] + 3.0 * x[1]])
 >>> ps = [StudyParameter("a", 0.0, 1.0, 0.5), StudyParameter("b", 0.0, 2.0, 1.0)]
->>> ds = run_function(linear_test_function, ps, ["y"], method="morris", samples=4, progress=False)
+>>> ds = run_function(linear, ps, ["y"], method="morris", samples=4, progress=False)
 >>> np.round(ds.mu_star.sel(output="y").values, 12).tolist()   # |c_i| (high_i - low_i), c = (1, 3)
 [1.0, 6.0]
 """
@@ -188,11 +190,6 @@ def _evaluate_batch(evaluate: Callable, rows: Sequence[int], X: np.ndarray) -> l
         except Exception as exc:  # recorded with the run, not raised: the study goes on
             results.append((row, None, FAILED, f"{type(exc).__name__}: {exc}", time.perf_counter() - t0))
     return results
-
-
-def linear_test_function(x: np.ndarray) -> np.ndarray:
-    """y = x_1 + 3 x_2: a test function whose Morris and Sobol' indices are known in closed form."""
-    return np.array([x[0] + 3.0 * x[1]])
 
 
 # ---------------------------------------------------------------------------
@@ -546,8 +543,3 @@ def run_function(evaluate: Callable[[np.ndarray], np.ndarray], parameters: Seque
     subject = {"function": f"{evaluate.__module__}.{evaluate.__qualname__}"}
     d = StudyDefinition(method, tuple(parameters), samples, tuple(outputs), subject, seed, levels)
     return run_definition(d, evaluate, **options)
-
-
-def definition_of(ds: xr.Dataset) -> dict:
-    """The study definition stored in a result Dataset, as plain data."""
-    return json.loads(ds.attrs["definition"])
