@@ -11,7 +11,7 @@ drops out and the modes solve K w = omega^2 Mr w with
     Mr = T^T M0 T,   K = -T^T (dQ/dq + sum_i lam0_i H_i) T.
 
 - Linear constraints: G is constant and H_i = 0, so T = Phi of the ODE
-  reduction (q = Phi p1 + W l, ``solve.Reduction``).
+  reduction (q = Phi p1 + W l, ``reduced.Reduction``).
 - Exact constraints: T spans the null space of G(q0), and lam0 * H_i adds
   the geometric stiffness of the taut hanging segments (the platform's sway
   and yaw pendulum modes).
@@ -42,7 +42,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .model import Model
-from .solve import Reduction
+from .reduced import Reduction
 from .statics import held_coordinates, static_equilibrium
 
 POSE = ("x", "y", "z", "alpha", "beta", "gamma")

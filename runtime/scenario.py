@@ -79,6 +79,8 @@ SOLVER_DEFAULTS: dict[str, Any] = {
     "on_slack": "error",
     "max_steps": 100000,
     "max_step": 0.0,
+    "scheme": "auto",       # CVODES: "bdf" | "adams" | "auto" (adams when eta = 0, else bdf)
+    "compiled": True,       # evaluate the reduced ODE from compiled C
 }
 
 OUTPUT_DEFAULTS: dict[str, Any] = {"dir": None, "plots": True}  # dir None: results/<name>
@@ -91,6 +93,7 @@ CONSTRAINTS = ("linear", "exact")
 METHODS = ("ode", "dae")
 STARTS = ("impulsive", "translate")
 ON_SLACK = ("error", "record")
+SCHEMES = ("auto", "bdf", "adams")
 
 #: per-cable scalar quantities: key -> (lower bound, open?)
 PER_CABLE = {"rho": (0.0, True), "L": (0.0, True), "E": (0.0, True), "A": (0.0, True), "eta": (0.0, False)}
@@ -345,6 +348,8 @@ def _resolve_solver(raw: Mapping, t_end: float, constraint: str) -> dict:
         "on_slack": _choice("solver.on_slack", cfg["on_slack"], ON_SLACK),
         "max_steps": _integer("solver.max_steps", cfg["max_steps"]),
         "max_step": _number("solver.max_step", cfg["max_step"], low=0.0),
+        "scheme": _choice("solver.scheme", cfg["scheme"], SCHEMES),
+        "compiled": _boolean("solver.compiled", cfg["compiled"]),
     }
     if out["method"] == "ode" and constraint == "exact":
         raise ScenarioError("solver.method = 'ode' needs model.constraint = 'linear': the exact constraint has no "

@@ -16,7 +16,7 @@ M qdd - Q - G^T lam = 0 and G qdd + gamma + 2 zeta w g_dot + w^2 g = 0
 (Baumgarte's stabilisation of the position and velocity constraints).
 
 Integration stops and restarts at every break point of the actuation, and
-otherwise in chunks of at most 1 s of simulated time (for the progress bar);
+otherwise in chunks of at most 5 s of simulated time (for the progress bar);
 equal chunks share one integrator object.
 """
 from __future__ import annotations
@@ -28,6 +28,7 @@ import casadi as ca
 import numpy as np
 
 from .model import Model
+from .reduced import WORK_SCALE, independent, reduced_functions
 
 METHODS = ("ode", "dae")
 STARTS = ("impulsive", "translate")
@@ -52,6 +53,10 @@ class SolverOptions:
     baumgarte_w: float = 20.0
     baumgarte_zeta: float = 1.0
     on_slack: str = "error"
+    #: CVODES's scheme: "bdf", "adams" or "auto" (see :func:`ode_scheme`)
+    scheme: str = "auto"
+    #: evaluate the reduced ODE from compiled C (runtime/compiled.py); False: CasADi's virtual machine
+    compiled: bool = True
 
 
 @dataclass
@@ -73,29 +78,6 @@ def _sym_inputs(model: Model):
     return ca.SX.sym("t"), ca.SX.sym("p", len(model.p_names))
 
 
-class Reduction:
-    """Coordinate partitioning of the linear constraints: q = Phi(p) p1 + W(p) l."""
-
-    def __init__(self, model: Model, p: ca.SX):
-        if model.constraint != "linear":
-            raise ValueError(f"the ODE reduction needs the linear constraints; model {model.name} has "
-                             f"'{model.constraint}' constraints: use method 'dae'")
-        n, m = model.n_q, model.m
-        z, zm = ca.SX.zeros(n), ca.SX.zeros(m)
-        G = model["constraint_jacobian"](z, z, zm, zm, zm, p)
-        l = ca.SX.sym("l", m)
-        C = ca.jacobian(model["constraint"](z, z, l, zm, zm, p), l)
-        dep = list(model.dependent)
-        ind = [k for k in range(n) if k not in set(dep)]
-        g0 = ca.vertcat(*[G[i, dep[i]] for i in range(m)])
-        Phi, W = ca.SX(n, len(ind)), ca.SX(n, m)
-        Phi[ind, :] = ca.SX.eye(len(ind))
-        # G0 is diagonal: each constraint holds its own cable's first mode
-        Phi[dep, :] = -G[:, ind] / ca.repmat(g0, 1, len(ind))
-        W[dep, :] = -C / ca.repmat(g0, 1, m)
-        self.dep, self.ind, self.g0, self.Phi, self.W = dep, ind, g0, Phi, W
-
-
 def _power_function(model: Model, actuation: ca.Function) -> ca.Function:
     """(t, q, qd, qdd, lam, p) -> (sum_i F_i v_i, 2 D): integrated as quadratures for the energy balance."""
     t, p = _sym_inputs(model)
@@ -107,34 +89,36 @@ def _power_function(model: Model, actuation: ca.Function) -> ca.Function:
     return ca.Function("power", [t, q, qd, qdd, lam, p], [ca.vertcat(ca.dot(force, v), 2 * D)])
 
 
-def _ode_functions(model: Model, actuation: ca.Function):
-    t, p = _sym_inputs(model)
-    red = Reduction(model, p)
-    nr = len(red.ind)
-    p1, p1d = ca.SX.sym("p1", nr), ca.SX.sym("p1d", nr)
-    l, v, a = actuation(t)
-    q = red.Phi @ p1 + red.W @ l
-    qd = red.Phi @ p1d + red.W @ v
-    M = model["mass_matrix"](q, qd, l, v, a, p)
-    Q = model["generalized_forces"](q, qd, l, v, a, p)
-    Mr = red.Phi.T @ M @ red.Phi
-    rhs = red.Phi.T @ (Q - M @ (red.W @ a))
-    x = ca.vertcat(p1, p1d)
-    terms = ca.Function("reduced_terms", [t, x, p], [Mr, rhs])
-    # the rest in MX, so that the linear solve is numerical
-    # integrator time is local to a chunk: t = tau + t0, t0 a parameter, so one integrator serves many chunks
+def _ode_problem(model: Model, actuation: ca.Function, compiled: bool = True) -> dict:
+    """The CVODES problem: the (compiled) reduced ODE with this run's actuation.
+
+    Integrator time is local to a chunk, t = tau + t0 with t0 a parameter, so that one integrator
+    serves many chunks.
+    """
+    fns = reduced_functions(model, compiled=compiled)
+    nx = fns["reduced_ode"].size1_in(0)
     tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
-    tm, xm, pm = tau + t0, ca.MX.sym("x", 2 * nr), ca.MX.sym("p", p.numel())
-    Mr_m, rhs_m = terms(tm, xm, pm)
-    acc = ca.solve(Mr_m, rhs_m, "ldl")
-    # accelerations and tensions from the state
-    p1dd = ca.SX.sym("p1dd", nr)
-    qdd = red.Phi @ p1dd + red.W @ a
-    lam = (M @ qdd - Q)[red.dep] / red.g0
-    recover = ca.Function("recover", [t, x, p1dd, p], [q, qd, qdd, lam])
-    quad = _power_function(model, actuation)(tm, *recover(tm, xm, acc, pm), pm)
-    dae = {"t": tau, "x": xm, "p": ca.vertcat(pm, t0), "ode": ca.vertcat(xm[nr:], acc), "quad": quad}
-    return red, dae, terms, recover
+    x, p = ca.MX.sym("x", nx), ca.MX.sym("p", len(model.p_names))
+    l, v, a = actuation(tau + t0)
+    return {"t": tau, "x": x, "p": ca.vertcat(p, t0), "ode": fns["reduced_ode"](x, l, v, a, p),
+            }
+
+
+def ode_scheme(model: Model, p, scheme: str = "auto") -> str:
+    """CVODES's multistep scheme: BDF with Newton's method, or Adams with fixed-point iteration.
+
+    "auto" takes Adams when every cable's eta is 0 and BDF otherwise. Without damping nothing is stiff: every
+    eigenvalue is on the imaginary axis and the error test makes any method resolve the fastest excited cable
+    mode, so BDF's Newton iterations, Jacobians and factorisations buy no longer steps (paper-swing n = 10:
+    Adams 2.0 s, BDF 3.5 s). Kelvin-Voigt damping puts eigenvalues -eta w^2 / 2 far out on the real axis,
+    and there Adams' stability bound makes it 15 times slower than BDF (measured, eta = 1e-4 s).
+    """
+    if scheme not in ("auto", "bdf", "adams"):
+        raise ValueError(f"solver.scheme must be 'auto', 'bdf' or 'adams', got {scheme!r}")
+    if scheme != "auto":
+        return scheme
+    eta = [float(v) for k, v in zip(model.p_names, p) if k.startswith("eta_")]
+    return "adams" if not any(eta) else "bdf"
 
 
 def _dae_functions(model: Model, actuation: ca.Function, opts: SolverOptions):
@@ -155,11 +139,13 @@ def _dae_functions(model: Model, actuation: ca.Function, opts: SolverOptions):
             "ode": ca.vertcat(qd, qdd), "alg": alg, "quad": quad}
 
 
-def _segments(t_end: float, dt: float, breaks, chunk: float = 1.0):
+def _segments(t_end: float, dt: float, breaks, chunk: float = 5.0):
     """Output grid, and chunks (start, local output times) that end at every break point.
 
     Chunks are at most ``chunk`` long so that progress can be shown; chunks of
-    equal length share one integrator.
+    equal length share one integrator. Every restart costs steps (the multistep
+    method starts again at order 1): paper-swing, eta = 1e-4 s, takes 25029 steps
+    in 1 s chunks, 22356 in 5 s chunks and 20232 in one.
     """
     grid = np.round(np.arange(0.0, t_end + 0.5 * dt, dt), 12)
     t_last = float(grid[-1])
@@ -172,10 +158,16 @@ def _segments(t_end: float, dt: float, breaks, chunk: float = 1.0):
     return grid, segs
 
 
-def _integrator_opts(opts: SolverOptions, kind: str) -> dict:
+def _integrator_opts(opts: SolverOptions, kind: str, scheme: str | None = None) -> dict:
     out = {"reltol": opts.rtol, "abstol": opts.atol, "max_num_steps": opts.max_steps}
     if opts.max_step > 0:
         out["max_step_size"] = opts.max_step
+    if kind == "cvodes" and scheme == "adams":
+        out.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
+    elif kind == "cvodes":
+        # the Newton matrix I - gamma J is dense (Mr^-1 couples every reduced coordinate): LAPACK's dense LU
+        # factorises it in 0.6 of CSparse's time (measured, paper-swing n = 10, eta = 1e-4 s)
+        out.update(linear_multistep_method="bdf", linear_solver="lapacklu")
     if kind == "idas":
         # qdd and lam are functions of (q, qd) (index 1); holding them to the error test as well fails
         # Newton's convergence or takes too many steps at tight tolerances (measured: IDA_CONV_FAIL at
@@ -198,7 +190,8 @@ def _call_chunk(F, kind, dae, tout, opts, args, xdot):
     return G(**args), G
 
 
-def _run_segments(kind: str, dae: dict, x0, p, grid, segs, opts: SolverOptions, progress=None, restart=None):
+def _run_segments(kind: str, dae: dict, x0, p, grid, segs, opts: SolverOptions, progress=None, restart=None,
+                  scheme: str | None = None):
     """Integrate chunk by chunk; returns states (and, for the DAE, algebraic states) on the grid.
 
     For the DAE, ``restart(t, x) -> (z, xdot)`` gives the consistent algebraic states and state
@@ -213,7 +206,7 @@ def _run_segments(kind: str, dae: dict, x0, p, grid, segs, opts: SolverOptions, 
     for t0, tout in segs:
         key = tuple(tout)
         if key not in cache:
-            cache[key] = ca.integrator("chunk", kind, dae, 0.0, list(tout), _integrator_opts(opts, kind))
+            cache[key] = ca.integrator("chunk", kind, dae, 0.0, list(tout), _integrator_opts(opts, kind, scheme))
         F = cache[key]
         args = {"x0": x, "p": np.concatenate([p, [t0]])}
         xdot = None
@@ -232,9 +225,10 @@ def _run_segments(kind: str, dae: dict, x0, p, grid, segs, opts: SolverOptions, 
             stats[k] = stats.get(k, 0) + int(st.get(k, 0))
         X = np.asarray(res["xf"]).reshape(len(x), -1)
         on_grid = np.isin(np.round(tout + t0, 12), grid)
-        W = np.asarray(res["qf"]).reshape(2, -1) + q_off[:, None]
-        qs += list(W[:, on_grid].T)
-        q_off = W[:, -1]
+        if "quad" in dae:
+            W = np.asarray(res["qf"]).reshape(2, -1) + q_off[:, None]
+            qs += list(W[:, on_grid].T)
+            q_off = W[:, -1]
         xs += list(X[:, on_grid].T)
         x = X[:, -1]
         if restart:
@@ -243,7 +237,8 @@ def _run_segments(kind: str, dae: dict, x0, p, grid, segs, opts: SolverOptions, 
             zs += list(Z[:, on_grid].T)
         if progress is not None:
             progress.update(float(tout[-1]))
-    stats["work"] = np.array(qs)
+    if "quad" in dae:
+        stats["work"] = np.array(qs)
     return np.array(xs), (np.array(zs) if restart else None), wall, steps, stats
 
 
@@ -258,16 +253,18 @@ def _check_slack(tr: Trajectory, on_slack: str) -> None:
 
 def integrate_ode(model: Model, p, actuation: ca.Function, breaks, t_end: float,
                   q0, qd0, opts: SolverOptions, progress=None) -> Trajectory:
-    red, dae, terms, recover = _ode_functions(model, actuation)
-    ind = red.ind
-    x0 = np.concatenate([np.asarray(q0)[ind], np.asarray(qd0)[ind]])
+    dae = _ode_problem(model, actuation, opts.compiled)
+    ind = independent(model)
+    x0 = np.concatenate([np.asarray(q0)[ind], np.asarray(qd0)[ind], np.zeros(2)])
     grid, segs = _segments(t_end, opts.dt, breaks)
-    X, _, wall, steps, stats = _run_segments("cvodes", dae, x0, p, grid, segs, opts, progress)
-    K, nr = len(grid), len(ind)
-    Mr, rhs = terms.map(K)(grid, X.T, ca.repmat(ca.DM(p), 1, K))
-    Mr = np.asarray(Mr).reshape(nr, K, nr).transpose(1, 0, 2)
-    p1dd = np.linalg.solve(Mr, np.asarray(rhs).T[:, :, None])[:, :, 0].T
-    q, qd, qdd, lam = (np.asarray(r).T for r in recover.map(K)(grid, X.T, p1dd, ca.repmat(ca.DM(p), 1, K)))
+    scheme = ode_scheme(model, p, opts.scheme)
+    X, _, wall, steps, stats = _run_segments("cvodes", dae, x0, p, grid, segs, opts, progress, scheme=scheme)
+    stats["scheme"] = scheme
+    stats["work"] = X[:, -2:] / WORK_SCALE
+    K = len(grid)
+    l, v, a = actuation.map(K)(grid)
+    post = reduced_functions(model, compiled=opts.compiled)["reduced_outputs"].map(K)
+    q, qd, qdd, lam = (np.asarray(r).T for r in post(X.T, l, v, a, ca.repmat(ca.DM(p), 1, K)))
     tr = Trajectory(grid, q, qd, qdd, lam, wall, steps, "ode", stats, stats.pop("work"))
     _check_slack(tr, opts.on_slack)
     return tr

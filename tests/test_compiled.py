@@ -1,0 +1,114 @@
+"""Compiled reduced ODE: same values as CasADi's virtual machine, exact hand-made Jacobian, cache, fallback."""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from cableswing.runtime import compiled as comp
+from cableswing.runtime.model import load_model
+from cableswing.runtime.reduced import _symbolic_functions, reduced_functions
+from cableswing.runtime.solve import ode_scheme
+
+from .conftest import parameters
+
+
+def _point(model, rng):
+    fns = reduced_functions(model, compiled=False)
+    nx = fns["reduced_ode"].size1_in(0)
+    m = model.m
+    return [rng.normal(size=nx) * 1e-3, rng.normal(size=m) * 0.05, rng.normal(size=m) * 0.1,
+            rng.normal(size=m), parameters(model, rng, eta=1e-4)]
+
+
+def _jacobians(fns, args):
+    """d xdot / dx and d xdot / dp by CasADi's AD through whatever reduced_ode is (its jac_ when compiled)."""
+    X, P = ca.MX.sym("x", args[0].size), ca.MX.sym("p", args[4].size)
+    U = [ca.MX.sym(k, a.size) for k, a in zip("lva", args[1:4])]
+    y = fns["reduced_ode"](X, *U, P)
+    J = ca.Function("J", [X, *U, P], [ca.jacobian(y, X), ca.jacobian(y, P)])
+    return [np.asarray(j) for j in J(*args)]
+
+
+@pytest.mark.parametrize("basis", ["paper", "enriched"])
+def test_compiled_values_and_jacobian_match_the_virtual_machine(models, basis):
+    """The VM path's Jacobian is CasADi's derivative of the LDL solve; the compiled one is Mr^-1 K (reduced.py):
+    two different formulas of the same derivative, so they agree to round-off (1e-9 of the largest entry)."""
+    model = models(3, basis)
+    rng = np.random.default_rng(4)
+    vm, cc = reduced_functions(model, compiled=False), reduced_functions(model, compiled=True)
+    args = _point(model, rng)
+    for name in ("reduced_ode", "reduced_outputs"):
+        a, b = vm[name](*args), cc[name](*args)
+        for u, w in zip(a if isinstance(a, tuple) else [a], b if isinstance(b, tuple) else [b]):
+            assert np.allclose(np.asarray(u), np.asarray(w), rtol=1e-12, atol=1e-12 * np.abs(np.asarray(u)).max())
+    for jv, jc in zip(_jacobians(vm, args), _jacobians(cc, args)):
+        assert np.abs(jv - jc).max() <= 1e-9 * np.abs(jv).max()
+
+
+def test_compiled_jacobian_matches_finite_differences(models):
+    """Independent of AD: central differences, step 1e-6 of each state's scale; truncation O(h^2) ~ 1e-10."""
+    model = models(2)
+    rng = np.random.default_rng(5)
+    f = reduced_functions(model, compiled=True)["reduced_ode"]
+    args = _point(model, rng)
+    J = _jacobians({"reduced_ode": f}, args)[0]
+    x = args[0]
+    for k in rng.choice(x.size, 6, replace=False):
+        h = 1e-6 * max(abs(x[k]), 1e-3)
+        xp, xm = x.copy(), x.copy()
+        xp[k] += h
+        xm[k] -= h
+        col = (np.asarray(f(xp, *args[1:])) - np.asarray(f(xm, *args[1:]))).ravel() / (2 * h)
+        assert np.abs(col - J[:, k]).max() <= 1e-6 * np.abs(J).max()
+
+
+def test_library_is_cached_by_source_hash(models, tmp_path, monkeypatch):
+    monkeypatch.setenv("CABLESWING_CACHE", str(tmp_path))
+    model = models(1)
+    functions, jacobians = _symbolic_functions(model)
+    messages = []
+    comp.compile_functions("t1", functions, jacobians, progress=messages.append)
+    comp.compile_functions("t1", functions, jacobians, progress=messages.append)
+    libs = list(tmp_path.glob("t1-*.so"))
+    assert len(libs) == 1 and len(messages) == 1  # compiled once, then found
+    assert not list(tmp_path.glob(".build-*"))  # no half-built leftovers
+
+
+def test_without_a_compiler_the_functions_run_in_the_vm_and_say_so(models, monkeypatch):
+    monkeypatch.setenv("CABLESWING_NO_COMPILE", "1")
+    comp.compiler.cache_clear()
+    comp._warn_no_compiler.cache_clear()
+    try:
+        model = load_model(1, "paper", "linear")  # a fresh model: its cache holds no compiled functions
+        with pytest.warns(RuntimeWarning, match="no C compiler"):
+            fns = reduced_functions(model, compiled=True)
+        assert fns["reduced_ode"].class_name() != "External"
+    finally:
+        comp.compiler.cache_clear()
+
+
+def test_compile_error_names_the_library(tmp_path, monkeypatch):
+    monkeypatch.setenv("CABLESWING_CACHE", str(tmp_path))
+    with pytest.raises(comp.CompileError, match="broken"):
+        comp._build("this is not C", tmp_path / "broken.so", comp.compiler()[0])
+    assert not list(tmp_path.iterdir())  # nothing half-written
+
+
+def test_scheme_is_adams_only_without_damping(models):
+    model = models(2)
+    assert ode_scheme(model, parameters(model, eta=0.0)) == "adams"
+    assert ode_scheme(model, parameters(model, eta=1e-4)) == "bdf"
+    assert ode_scheme(model, parameters(model, eta=0.0), "bdf") == "bdf"
+    with pytest.raises(ValueError, match="solver.scheme"):
+        ode_scheme(model, parameters(model), "rk4")
+
+
+def test_compiled_and_vm_simulations_agree():
+    """Adams needs no Jacobian, so both runs take the same steps on the same values up to round-off."""
+    from cableswing.runtime.scenario import apply_overrides, load_case
+    from cableswing.runtime.simulate import simulate
+    sc = apply_overrides(load_case("paper-swing"), ["n=2", "t_end=1.5", "eta=1e-5", "scheme=adams"])
+    a = simulate(sc).tension.values
+    b = simulate(apply_overrides(sc, ["compiled=false"])).tension.values
+    assert np.abs(a - b).max() <= 1e-8 * np.abs(a).max()
