@@ -10,6 +10,8 @@
     cableswing study     [SCENARIO | --case NAME] [--set ...] --ranges RANGES --samples N
                          [--method sobol|morris] [--outputs a,b] [--workers K] [--scheduler ADDR|local]
                          [--out DIR] [--resume] [--seed S]
+    cableswing sensitivity [SCENARIO | --case NAME] [--set ...] --params E,m_c,... [--outputs ...]
+                         [--mode forward|adjoint] [--out DIR] [--json]
     cableswing cases
 """
 from __future__ import annotations
@@ -216,6 +218,34 @@ def cmd_study(args) -> int:
     return 0
 
 
+def cmd_sensitivity(args) -> int:
+    from .plots import plot_elasticities
+    from .results import write_netcdf
+    from .sensitivity import local_sensitivities
+    sc = _scenario(args)
+    names = [x.strip() for x in args.params.split(",") if x.strip()]
+    outputs = [x.strip() for x in args.outputs.split(",") if x.strip()]
+    res = local_sensitivities(sc, names, outputs, mode=args.mode)
+    out = Path(args.out or f"{sc.output['dir']}-sensitivity")
+    files = [write_netcdf(res.to_dataset(), out / "sensitivity.nc"), plot_elasticities(res, out / "elasticities.png")]
+    if args.json:
+        print(json.dumps({"parameters": res.parameters, "theta": res.theta.tolist(), "outputs": res.outputs,
+                          "values": res.values.tolist(), "derivatives": res.derivatives.tolist(),
+                          "elasticities": res.elasticities.tolist(), "mode": args.mode, "wall_s": res.wall_s},
+                         indent=1))
+        return 0
+    print(f"{sc.name}: exact derivatives ({args.mode} sensitivities through CVODES), "
+          f"{res.wall_s['derivatives_s']:.1f} s for the derivatives")
+    print(f"{'output':22s} {'value':>12s}  " + " ".join(f"{p:>12s}" for p in res.parameters))
+    for i, name in enumerate(res.outputs):
+        print(f"{name:22s} {res.values[i]:12.5g}  " + " ".join(f"{d:12.4g}" for d in res.derivatives[i])
+              + "   d y / d p")
+        print(f"{'':22s} {'':12s}  " + " ".join(f"{e:12.4f}" for e in res.elasticities[i]) + "   d ln y / d ln p")
+    for f in files:
+        print(f"wrote {f}")
+    return 0
+
+
 def cmd_cases(args) -> int:
     for name in list_cases():
         print(f"{name:14s} {load_case(name).description}")
@@ -283,6 +313,16 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--resume", action="store_true", help="continue the study in --out after an interruption")
     s.add_argument("--seed", type=int, default=0, help="sampling and bootstrap seed")
     s.set_defaults(func=cmd_study)
+    s = sub.add_parser("sensitivity", help="local sensitivities: exact derivatives and elasticities of outputs")
+    _common(s)
+    s.add_argument("--params", required=True, help="comma-separated parameters: E, E_1, m_c, I_xx, L, rho, sheave_m, "
+                                                   "joint_radius, amplitude, actuators.A.amplitude, ...")
+    s.add_argument("--outputs", default="peak_tension,peak_roll", help="comma-separated outputs (as for study)")
+    s.add_argument("--mode", choices=("forward", "adjoint"), default="forward",
+                   help="forward: one sensitivity per parameter; adjoint: one backward sweep per output")
+    s.add_argument("--out", help="folder for sensitivity.nc and elasticities.png")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_sensitivity)
     s = sub.add_parser("cases", help="list the named cases")
     s.set_defaults(func=cmd_cases)
     return ap

@@ -340,3 +340,18 @@ def plot_convergence_errors(study, path) -> Path:
         _style(ax, "relative error")
         fig.suptitle(f"Errors vs exact (frequencies, stretch); tension range vs {study['tension_reference']}")
         return _save(fig, path)
+
+
+def plot_elasticities(sens, path) -> Path:
+    """Bar chart of d ln y / d ln theta: one panel per output, one bar per parameter."""
+    E = sens.elasticities
+    fig, axes = _new_figure(len(sens.outputs), height=1.2 + 1.6 * len(sens.outputs))
+    pos = np.arange(len(sens.parameters))
+    for ax, name, row in zip(axes, sens.outputs, E):
+        ax.bar(pos, row, color=np.where(row >= 0, "tab:blue", "tab:red"))
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_title(f"{name} = {sens.values[sens.outputs.index(name)]:.5g}", fontsize=9)
+        _style(ax, "d ln y / d ln p", legend=False)
+    axes[-1].set_xticks(pos, sens.parameters, rotation=30, ha="right")
+    fig.suptitle("Local sensitivities (elasticities), exact derivatives through CVODES")
+    return _save(fig, path)

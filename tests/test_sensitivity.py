@@ -1,0 +1,85 @@
+"""Local sensitivities: AD through CVODES against central finite differences of the same simulation."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cableswing.runtime.outputs import evaluate_outputs
+from cableswing.runtime.ranges import StudyParameter, apply_sample, nominal
+from cableswing.runtime.scenario import apply_overrides, load_case
+from cableswing.runtime.sensitivity import SensitivityError, local_sensitivities
+from cableswing.runtime.simulate import simulate
+
+#: n = 2 and 1.5 s keep it quick; the window holds the 1 s switch of actuator A, so the peak sits after a jump
+#: of the acceleration; tight tolerances so that the finite differences are accurate
+CASE = ["n=2", "t_end=1.5", "eta=1e-4", "rtol=1e-10", "atol=1e-12"]
+PARAMS = ["m_c", "E", "amplitude", "joint_radius"]
+OUTPUTS = ["peak_tension", "tension_range", "peak_roll", "rms_u_end", "tension_at:1.234_1"]
+
+
+def _central_differences(sc, names, outputs, rel):
+    out = np.zeros((len(outputs), len(names)))
+    for j, name in enumerate(names):
+        v0 = nominal(sc, name)
+        par = [StudyParameter(name, 0.0, 0.0, v0)]
+        y = [evaluate_outputs(simulate(apply_sample(sc, par, [v0 + s * rel * v0])), outputs) for s in (1, -1)]
+        out[:, j] = (y[0] - y[1]) / (2 * rel * v0)
+    return out
+
+
+@pytest.fixture(scope="module")
+def forward():
+    sc = apply_overrides(load_case("paper-swing"), CASE)
+    return sc, local_sensitivities(sc, PARAMS, OUTPUTS, mode="forward")
+
+
+def test_forward_sensitivities_match_central_differences(forward):
+    """Where the finite difference is itself accurate, AD agrees with it to 1e-4 relative.
+
+    Accuracy of a difference quotient: steps h = 1e-4 and 2e-4 (relative) must agree to 1e-5; that holds when
+    truncation (O(h^2)) and the solver's own error (rtol / h) are both small for that entry. Entries that fail it
+    (a parameter that barely moves an output) are not evidence either way and are skipped; most must pass it.
+    """
+    sc, s = forward
+    fd1, fd2 = (_central_differences(sc, PARAMS, s.outputs, rel) for rel in (1e-4, 2e-4))
+    accurate = np.abs(fd1 - fd2) <= 1e-5 * np.abs(fd1)
+    assert accurate.sum() >= 0.6 * accurate.size
+    err = np.abs(s.derivatives - fd1) / np.abs(fd1)
+    assert np.all(err[accurate] <= 1e-4), f"worst {err[accurate].max():.2e}"
+
+
+def test_values_are_the_simulation_outputs(forward):
+    """The differentiated graph simulates the same case: its outputs equal the compiled run's to the tolerance."""
+    sc, s = forward
+    ref = evaluate_outputs(simulate(sc), s.outputs)
+    assert np.allclose(s.values, ref, rtol=1e-7, atol=0)
+
+
+def test_adjoint_equals_forward():
+    """Two independent AD paths (backward CVODES sweep vs forward sensitivity equations) agree to the tolerance."""
+    sc = apply_overrides(load_case("paper-swing"), ["n=2", "t_end=1.5", "eta=1e-4", "rtol=1e-8", "atol=1e-10"])
+    names, outs = ["m_c", "amplitude", "sheave_m"], ["peak_tension", "peak_roll"]
+    f = local_sensitivities(sc, names, outs, mode="forward")
+    a = local_sensitivities(sc, names, outs, mode="adjoint")
+    assert np.allclose(a.derivatives, f.derivatives, rtol=1e-5, atol=1e-5 * np.abs(f.derivatives).max())
+
+
+def test_elasticity_of_the_roll_with_respect_to_the_amplitude_is_one(forward):
+    """Closed form: actuator A alone drives a pure roll, and for roll alone the equations are linear in the
+    motion (linear constraints, omega = alpha_dot e_x, gravity acting at the joint plane), so with
+    l(t) = A f(t) and a static start independent of A (l(0) = 0) the roll scales with A: elasticity 1."""
+    _, s = forward
+    e = s.elasticities[s.outputs.index("peak_roll"), s.parameters.index("amplitude")]
+    assert e == pytest.approx(1.0, abs=1e-6)
+
+
+def test_bad_requests_are_refused():
+    sc = apply_overrides(load_case("paper-swing"), ["n=1", "t_end=0.2"])
+    with pytest.raises(SensitivityError, match="unknown sensitivity parameter 'E_young'"):
+        local_sensitivities(sc, ["E_young"], ["peak_tension"])
+    with pytest.raises(SensitivityError, match="break point"):
+        local_sensitivities(sc, ["t_start"], ["peak_tension"])
+    with pytest.raises(SensitivityError, match="mode"):
+        local_sensitivities(sc, ["E"], ["peak_tension"], mode="central")
+    with pytest.raises(SensitivityError, match="linear"):
+        local_sensitivities(apply_overrides(sc, ["constraint=exact", "solver=dae"]), ["E"], ["peak_tension"])
