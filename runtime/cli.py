@@ -225,7 +225,7 @@ def cmd_sensitivity(args) -> int:
     sc = _scenario(args)
     names = [x.strip() for x in args.params.split(",") if x.strip()]
     outputs = [x.strip() for x in args.outputs.split(",") if x.strip()]
-    res = local_sensitivities(sc, names, outputs, mode=args.mode)
+    res = local_sensitivities(sc, names, outputs, mode=args.mode, history=args.history)
     out = Path(args.out or f"{sc.output['dir']}-sensitivity")
     files = [write_netcdf(res.to_dataset(), out / "sensitivity.nc"), plot_elasticities(res, out / "elasticities.png")]
     if args.json:
@@ -320,6 +320,8 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--outputs", default="peak_tension,peak_roll", help="comma-separated outputs (as for study)")
     s.add_argument("--mode", choices=("forward", "adjoint"), default="forward",
                    help="forward: one sensitivity per parameter; adjoint: one backward sweep per output")
+    s.add_argument("--history", action="store_true",
+                   help="also write d tension / d p on the whole output grid (forward mode) to sensitivity.nc")
     s.add_argument("--out", help="folder for sensitivity.nc and elasticities.png")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_sensitivity)

@@ -135,7 +135,9 @@ def _symbolic_functions(model: Model) -> tuple[list[ca.Function], dict]:
     jac_u = ca.Function("reduced_ode_jac_u", X + [out_xdot], blocks, names_in,
                         [f"jac_xdot_{k}" for k in INPUTS[1:]])
     outputs = ca.Function("reduced_outputs", X, [q, qd, qdd_, lam_], list(INPUTS), ["q", "qd", "qdd", "lam"])
-    return [ode, jac_x, jac_u, outputs], {"reduced_ode": ("reduced_ode_jac_x", "reduced_ode_jac_u")}
+    # adj1_reduced_ode: the reverse derivative (one adjoint direction), which CVODES's backward sweep evaluates
+    # at every step; without it CasADi forms it from the whole Jacobian, 30 times the cost
+    return [ode, jac_x, jac_u, ode.reverse(1), outputs], {"reduced_ode": ("reduced_ode_jac_x", "reduced_ode_jac_u")}
 
 
 def independent(model: Model) -> list[int]:

@@ -25,9 +25,13 @@ How each piece is differentiated:
   difference of those at its two extremes; an RMS and an interpolated value
   are smooth.
 
-The integrators here evaluate the reduced ODE in CasADi's virtual machine:
-CVODES's sensitivity equations need second derivatives of the right-hand
-side, which the compiled library (first derivatives only) does not carry.
+Cost. The adjoint sweep runs on the compiled reduced ODE (runtime/reduced.py
+gives it the exact Jacobian and the reverse derivative ``adj1_reduced_ode``).
+Forward sensitivities run in CasADi's virtual machine: CasADi's forward
+sensitivity equations need second derivatives of the right-hand side, which
+the compiled library (first derivatives only) does not carry. The output
+histories are evaluated in the virtual machine in both modes (once per grid
+point, not per step).
 """
 from __future__ import annotations
 
@@ -64,6 +68,8 @@ class Sensitivities:
     values: np.ndarray       # (n_out,)
     derivatives: np.ndarray  # (n_out, n_theta)
     wall_s: dict
+    #: (time, dtension/dtheta (K, m, n_theta)) when the whole tension history was asked for
+    history: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def elasticities(self) -> np.ndarray:
@@ -72,10 +78,16 @@ class Sensitivities:
 
     def to_dataset(self) -> xr.Dataset:
         coords = {"output": self.outputs, "parameter": self.parameters}
-        return xr.Dataset({"value": ("output", self.values), "theta": ("parameter", self.theta),
-                           "derivative": (("output", "parameter"), self.derivatives),
-                           "elasticity": (("output", "parameter"), self.elasticities)},
-                          coords=coords, attrs={"wall_s": str(self.wall_s)})
+        ds = xr.Dataset({"value": ("output", self.values), "theta": ("parameter", self.theta),
+                         "derivative": (("output", "parameter"), self.derivatives),
+                         "elasticity": (("output", "parameter"), self.elasticities)},
+                        coords=coords, attrs={"wall_s": str(self.wall_s)})
+        if self.history is not None:
+            t, dT = self.history
+            ds = ds.assign_coords(time=t, cable=np.arange(1, dT.shape[1] + 1))
+            ds["dtension_dtheta"] = (("time", "cable", "parameter"), dT,
+                                     {"units": "N per unit of the parameter", "long_name": "d tension / d theta"})
+        return ds
 
 
 # -- parameters ----------------------------------------------------------------------------------
@@ -158,7 +170,7 @@ def _start_velocities(model: Model, q0, P, l0, v0) -> ca.MX:
 class _Graph:
     """theta -> histories (tension, alpha, beta, u_end on the grid), as one CasADi Function."""
 
-    def __init__(self, sc: Scenario, model: Model, names: list[str], opts: SolverOptions):
+    def __init__(self, sc: Scenario, model: Model, names: list[str], opts: SolverOptions, compiled: bool):
         if model.constraint != "linear":
             raise SensitivityError("sensitivities run on the reduced ODE, which needs model.constraint = 'linear'")
         if sc.solver["start"] != "impulsive":
@@ -179,7 +191,7 @@ class _Graph:
         x = ca.vertcat(q0[ind], qd0[ind], ca.MX(2, 1))
         self.grid, segs = _segments(sc.t_end, opts.dt, sc.actuation().breakpoints(sc.t_end))
         scheme = ode_scheme(model, self.p0, opts.scheme)
-        dae = self._problem(model, act, n_th)
+        dae = self._problem(model, act, n_th, compiled)
         cols = [x]
         for t0, tout in segs:
             F = ca.integrator("sens_chunk", "cvodes", dae, 0.0, list(tout), _integrator_opts(opts, "cvodes", scheme))
@@ -191,8 +203,8 @@ class _Graph:
                                     ["theta"], ["tension", "alpha", "beta", "u_end"])
 
     @staticmethod
-    def _problem(model: Model, act: ca.Function, n_th: int) -> dict:
-        fns = reduced_functions(model, compiled=False)
+    def _problem(model: Model, act: ca.Function, n_th: int, compiled: bool) -> dict:
+        fns = reduced_functions(model, compiled=compiled)
         nx = fns["reduced_ode"].size1_in(0)
         tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
         x, P, th = ca.MX.sym("x", nx), ca.MX.sym("p", len(model.p_names)), ca.MX.sym("theta", n_th)
@@ -254,14 +266,18 @@ MODES = ("forward", "adjoint")
 
 
 def local_sensitivities(sc: Scenario, parameters: list[str], outputs: list[str], mode: str = "forward",
-                        model: Model | None = None) -> Sensitivities:
+                        model: Model | None = None, history: bool = False) -> Sensitivities:
     """Outputs and their exact derivatives with respect to ``parameters`` (names as in study ranges).
 
     ``mode``: "forward" (CVODES forward sensitivities, one direction per parameter: the whole histories'
-    derivatives come with it) or "adjoint" (one backward sweep per output).
+    derivatives come with it; ``history=True`` keeps d tension / d theta on the grid) or "adjoint" (one
+    backward sweep per output).
     """
     if mode not in MODES:
         raise SensitivityError(f"mode = {mode!r}: expected one of {MODES}")
+    if history and mode != "forward":
+        raise SensitivityError("the whole tension history's derivative needs mode = 'forward' (the adjoint mode "
+                               "would take one backward sweep per sample and cable)")
     if not parameters:
         raise SensitivityError("no parameters given: name at least one (e.g. E, m_c, amplitude)")
     try:
@@ -273,7 +289,7 @@ def local_sensitivities(sc: Scenario, parameters: list[str], outputs: list[str],
     outputs = expand_outputs(outputs, model.m, sc.t_end)
     from .simulate import solver_options
     tic = _time.perf_counter()
-    g = _Graph(sc, model, list(parameters), solver_options(sc))
+    g = _Graph(sc, model, list(parameters), solver_options(sc), compiled=mode == "adjoint" and sc.solver["compiled"])
     wall = {"build_s": _time.perf_counter() - tic}
     tic = _time.perf_counter()
     H = dict(zip(("tension", "alpha", "beta", "u_end"), (np.asarray(h) for h in g.function(g.theta0))))
@@ -287,19 +303,23 @@ def local_sensitivities(sc: Scenario, parameters: list[str], outputs: list[str],
     values = evaluate_outputs(ds, outputs)
     weights = [output_weights(H, name, g.grid) for name in outputs]
     tic = _time.perf_counter()
-    dY = _derivatives(g, weights, mode)
+    dY, dH = _derivatives(g, weights, mode, history)
     wall["derivatives_s"] = _time.perf_counter() - tic
-    return Sensitivities(outputs, list(parameters), g.theta0, values, dY, wall)
+    hist = None
+    if history:
+        K, m = H["tension"].shape
+        hist = (g.grid, dH["tension"].reshape(m, K, -1).transpose(1, 0, 2))  # rows of vec(): column-major
+    return Sensitivities(outputs, list(parameters), g.theta0, values, dY, wall, hist)
 
 
-def _derivatives(g: _Graph, weights, mode: str) -> np.ndarray:
+def _derivatives(g: _Graph, weights, mode: str, history: bool = False):
     th = ca.MX.sym("theta", g.theta0.size)
     hist = dict(zip(("tension", "alpha", "beta", "u_end"), g.function(th)))
     if mode == "forward":
-        keys = sorted({k for k, _ in weights})
+        keys = sorted({k for k, _ in weights} | ({"tension"} if history else set()))
         J = ca.Function("dH", [th], [ca.jacobian(ca.vec(hist[k]), th) for k in keys])
-        dH = dict(zip(keys, (np.asarray(j) for j in J(g.theta0))))
-        return np.array([np.ravel(w, order="F") @ dH[k] for k, w in weights])
+        dH = dict(zip(keys, (np.asarray(j) for j in J.call([g.theta0]))))
+        return np.array([np.ravel(w, order="F") @ dH[k] for k, w in weights]), dH
     # one reverse sweep per output (ca.gradient is reverse mode): the backward CVODES integration
     grads = [ca.gradient(ca.dot(ca.DM(w.reshape(hist[k].shape, order="F")), hist[k]), th) for k, w in weights]
-    return np.asarray(ca.Function("dY", [th], [ca.horzcat(*grads).T])(g.theta0))
+    return np.asarray(ca.Function("dY", [th], [ca.horzcat(*grads).T])(g.theta0)), None

@@ -83,3 +83,15 @@ def test_bad_requests_are_refused():
         local_sensitivities(sc, ["E"], ["peak_tension"], mode="central")
     with pytest.raises(SensitivityError, match="linear"):
         local_sensitivities(apply_overrides(sc, ["constraint=exact", "solver=dae"]), ["E"], ["peak_tension"])
+
+
+def test_history_derivative_holds_the_output_derivatives(forward):
+    """The peak's derivative is the history's derivative at the peak sample (the stated definition)."""
+    sc, _ = forward
+    s = local_sensitivities(sc, ["m_c", "amplitude"], ["peak_tension_1", "tension_at:1.2_2"], history=True)
+    t, dT = s.history
+    k = int(np.argmax(simulate(sc).tension.values[:, 0]))
+    assert np.allclose(dT[k, 0], s.derivatives[0], rtol=1e-9)
+    k2 = int(np.flatnonzero(np.isclose(t, 1.2))[0])
+    assert np.allclose(dT[k2, 1], s.derivatives[1], rtol=1e-9)
+    assert s.to_dataset().dtension_dtheta.dims == ("time", "cable", "parameter")
