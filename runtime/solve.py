@@ -8,8 +8,11 @@ ODE (linear constraints only): q = Phi p1 + W l(t) with Phi, W from the
 constant Jacobian G = [G0 G1] (G0 = the dependent coordinates' columns, one
 per cable, diagonal); Phi^T M Phi p1dd = Phi^T (Q - M W a). The reduced mass
 matrix is factorised numerically at each evaluation (CasADi's sparse LDL),
-never inverted symbolically. Tensions from the dependent rows of
-M qdd = Q + G^T lam.
+never inverted symbolically; the right-hand side and its exact Jacobian come
+compiled from runtime/reduced.py, with the actuator work and the dissipated
+energy as two extra states. CVODES runs BDF (Newton, LAPACK LU) when the
+cables are damped and Adams (fixed point) when they are not (:func:`ode_scheme`).
+Tensions from the dependent rows of M qdd = Q + G^T lam.
 
 DAE (both variants): x = (q, qd), z = (qdd, lam) with
 M qdd - Q - G^T lam = 0 and G qdd + gamma + 2 zeta w g_dot + w^2 g = 0
