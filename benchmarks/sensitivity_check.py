@@ -40,6 +40,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--rtol", type=float, default=1e-9, help="for AD and differences alike (tight: accurate FD)")
+    ap.add_argument("--mode", choices=("adjoint", "forward"), default="adjoint",
+                    help="for the comparison with differences (the cost is always the adjoint's)")
     ap.add_argument("--json")
     args = ap.parse_args()
     base = ["eta=1e-4", *args.set]
@@ -53,11 +55,11 @@ def main() -> None:
     fast = local_sensitivities(sc, PARAMS, OUTPUTS[:1], mode="adjoint", model=model)
     t_grad = time.perf_counter() - tic
     tight = apply_overrides(sc, [f"rtol={args.rtol}", f"atol={args.rtol * 1e-3}", "max_steps=1000000"])
-    ad = local_sensitivities(tight, PARAMS, OUTPUTS, mode="adjoint", model=model)
+    ad = local_sensitivities(tight, PARAMS, OUTPUTS, mode=args.mode, model=model)
     fd = {rel: np.array([central(tight, model, p, rel) for p in PARAMS]).T for rel in (1e-4, 2e-4)}
     el = lambda d: d * ad.theta[None, :] / ad.values[:, None]  # noqa: E731
     rows = []
-    print(f"paper-swing {' '.join(base)}: rtol {args.rtol:g} for AD and FD")
+    print(f"paper-swing {' '.join(base)}: rtol {args.rtol:g} for AD ({args.mode}) and FD")
     print(f"{'output':14s} {'parameter':13s} {'elasticity AD':>14s} {'FD 1e-4':>12s} {'FD 2e-4':>12s} {'|AD-FD|/|FD|':>13s}")
     for i, out in enumerate(OUTPUTS):
         for j, p in enumerate(PARAMS):
