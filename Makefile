@@ -26,5 +26,9 @@ test: $(STAMP)
 demo: $(STAMP)
 	$(VENV)/bin/cableswing simulate --case paper-swing --out $(OUT)
 
+## benchmarks/README.md: the speed benchmarks with their baselines (20-40 min); ARGS="--quick" for a smoke run
+bench: $(STAMP)
+	$(PY) benchmarks/bench.py $(ARGS)
+
 clean:
 	rm -rf $(VENV) results build *.egg-info
