@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import platform
 import re
@@ -181,7 +180,6 @@ class NumpyReducedODE:
         self._terms = self._bind(self.terms, ins, [self.Mr, self.r])  # Mr symmetric: column-major is fine
         self._k = self._bind(self.kfun, ins + [self.acc], [self.Kt])  # K column-major = K^T row-major
         self.outputs = reduced.reduced_functions(model, compiled=False)["reduced_outputs"]
-        self.deadline = math.inf
 
     @staticmethod
     def _bind(f: ca.Function, ins, outs):
@@ -237,7 +235,10 @@ def _per_call_us(fn, *args, k: int = 2000) -> float:
 #: finite differences), "fd" plain forward differences (scipy.optimize's approx_derivative), "exact" NumpyReducedODE.jac
 BASELINES = {"rk45": ("RK45", None), "radau-numjac": ("Radau", "numjac"), "radau-fd": ("Radau", "fd"),
              "radau-exact": ("Radau", "exact")}
-LABELS = {"rk45": "(a) scipy RK45", "radau-numjac": "(b) Radau, scipy's FD J", "radau-fd": "(b) Radau, forward-diff J",
+#: tighter runs of the runtime: "tight" to compare at about the baselines' accuracy, "reference" to measure it
+TIGHT, REFERENCE = ["rtol=1e-8", "atol=1e-12"], ["rtol=1e-10", "atol=1e-13"]
+LABELS = {"cableswing-tight": "cableswing, rtol 1e-8", "reference": "reference, rtol 1e-10",
+          "rk45": "(a) scipy RK45", "radau-numjac": "(b) Radau, scipy's FD J", "radau-fd": "(b) Radau, forward-diff J",
           "radau-exact": "(b) Radau, exact J"}
 
 
@@ -309,7 +310,7 @@ def run_baseline(model: Model, sc: Scenario, name: str, budget: float) -> dict:
             "jac_us": _per_call_us(ode.jac, 0.5, y, k=200)}
 
 
-def run_fast(model: Model, sc: Scenario, repeat: int) -> dict:
+def run_fast(model: Model, sc: Scenario, repeat: int, label: str = "cableswing") -> dict:
     """``simulate`` with the model loaded and its compiled library warmed by a short run first."""
     short = apply_overrides(sc, ["t_end=0.05"])
     simulate(short, model=model)
@@ -321,7 +322,7 @@ def run_fast(model: Model, sc: Scenario, repeat: int) -> dict:
         if walls[-1] > 5.0:
             break  # long runs once
     stats = json.loads(ds.attrs["solver_stats"])
-    return {"method": "cableswing", "status": "done", "t_reached": sc.t_end, "wall_s": min(walls), "walls_s": walls,
+    return {"method": label, "status": "done", "t_reached": sc.t_end, "wall_s": min(walls), "walls_s": walls,
             "integration_s": float(ds.attrs["solve_wall_s"]), "steps": int(ds.attrs["n_steps"]),
             "nfev": stats.get("nfevals"), "nlu": stats.get("nlinsetups"), "scheme": stats.get("scheme"),
             "tension": ds.tension.values, "energy_balance": json.loads(ds.attrs["energy_balance"])}
@@ -419,7 +420,9 @@ def case1(args) -> dict:
         say(f"\n[case 1] paper-swing n=10 paper, eta={eta:g} s, rtol 1e-6, atol {sc.solver['atol']:g}, t_end {t_end:g} s")
         fast = run_fast(model, sc, args.repeat)
         say(f"  cableswing: {fmt_s(fast['wall_s'])} s ({fast['steps']} steps, {fast['scheme']})")
-        runs = [fast]
+        ref = run_fast(model, apply_overrides(sc, REFERENCE), 1, "reference")
+        runs = [fast, run_fast(model, apply_overrides(sc, TIGHT), args.repeat, "cableswing-tight"), ref]
+        say(f"  tight and reference runs: {fmt_s(runs[1]['wall_s'])} s, {fmt_s(ref['wall_s'])} s")
         for name in args.baselines:
             say(f"  {LABELS[name]} (budget {budget:g} s) ...")
             b = run_baseline(model, sc, name, budget)
@@ -432,6 +435,7 @@ def case1(args) -> dict:
             if r["status"] == "budget" and r["t_reached"] > 0:
                 r["ratio_extrapolated"] = r["ratio"] * t_end / r["t_reached"]
             r["max_dev_from_fast_N"] = _compare(fast["tension"], r["tension"])
+            r["error_N"] = _compare(ref["tension"], r["tension"])
             r.update(ranges_of(r["tension"]))
         say("  profile of the fast run ...")
         prof = profile_fast(model, sc)
@@ -444,7 +448,7 @@ def print_case1(res: dict) -> None:
     say(f"\n== case 1: paper-swing, n = 10, paper basis, rtol 1e-6, atol 1e-9, t_end = {res['t_end']:g} s, "
         f"baseline budget {res['budget_s']:g} s ==")
     say(f"{'eta [s]':>7} {'method':24} {'wall [s]':>9} {'ratio':>9} {'steps':>8} {'RHS evals':>10} {'LU':>6}"
-        f" {'max|dT| [N]':>11}  status")
+        f" {'error [N]':>10}  status")
     for eta, block in res["runs"].items():
         for r in block["results"]:
             name = f"cableswing ({r.get('scheme')})" if r["method"] == "cableswing" else LABELS[r["method"]]
@@ -453,14 +457,16 @@ def print_case1(res: dict) -> None:
             if "ratio_extrapolated" in r:
                 status += f", ~{r['ratio_extrapolated']:.3g}x extrapolated"
             say(f"{eta:>7} {name:24} {fmt_s(r['wall_s']):>9} {ratio:>9} {r['steps']:>8} {r.get('nfev') or 0:>10} "
-                f"{r.get('nlu') or 0:>6} {r['max_dev_from_fast_N']:>11.3g}  {status}")
+                f"{r.get('nlu') or 0:>6} {r['error_N']:>10.3g}  {status}")
         say(f"{'':>7} tension range per cable [N] (min .. max):")
         for r in block["results"]:
             rng = "  ".join(f"{lo:.1f}..{hi:.1f}" for lo, hi in zip(r["min_N"], r["max_N"]))
-            say(f"{'':>9}{r['method']:>12}: {rng}" + ("  (partial)" if r["status"] != "done" else ""))
+            say(f"{'':>9}{r['method']:>16}: {rng}" + ("  (partial)" if r["status"] != "done" else ""))
         rk = block["results"][-1]
         say(f"{'':>9}per call from Python: baseline RHS {rk['rhs_us']:.0f} us (buffer interface; "
             f"{rk['rhs_naive_us']:.0f} us with DM conversions), baseline exact Jacobian {rk['jac_us']:.0f} us")
+    say("  ratio: wall / wall of cableswing at rtol 1e-6; error: max over the history and the cables of |T - T_ref|, "
+        "T_ref the reference run (rtol 1e-10, atol 1e-13; a partial run over its part); tight: rtol 1e-8, atol 1e-12")
     for eta, block in res["runs"].items():
         pr = block["profile"]
         cv = pr["cvodes"]
@@ -518,6 +524,12 @@ def child_prepare(a: dict) -> dict:
     return {"prepare_s": time.perf_counter() - tic}
 
 
+def child_fast(a: dict) -> dict:
+    model = load_model(n=a["n"], basis=a["basis"], root=a["root"])
+    r = run_fast(model, swing(a["n"], a["basis"], 1e-4, a["t_end"]), a["repeat"])
+    return {"wall_s": r["wall_s"], "steps": r["steps"]}
+
+
 def first_compile(n: int, basis: str, root: Path | None) -> dict:
     """First-time prepare (SX, C code generation, C compiler) in a fresh process with an empty library cache."""
     with tempfile.TemporaryDirectory(prefix="cableswing-cc-") as tmp:
@@ -539,13 +551,20 @@ def case2(args) -> dict:
             tic = time.perf_counter()
             reduced.reduced_functions(model)
             prep = time.perf_counter() - tic
-            fast = run_fast(model, swing(n, basis, 1e-4, t_end), 2 if args.repeat > 1 else 1)
+            repeat = 2 if args.repeat > 1 else 1
+            fast = run_fast(model, swing(n, basis, 1e-4, t_end), repeat)
+            blas1 = {}
+            if args.blas_variant:
+                blas1 = run_child("fast", {"n": n, "basis": basis, "t_end": t_end, "repeat": repeat,
+                                           "root": str(root) if root else None}, BLAS1)
             nr = len(reduced.independent(model))
             rows.append({"n": n, "basis": basis, "states": 2 * nr + 2, "wall_s": fast["wall_s"], "steps": fast["steps"],
                          "integration_s": fast["integration_s"], "us_per_step": 1e6 * fast["integration_s"] / fast["steps"],
+                         "wall_blas1_s": blas1.get("wall_s"), "steps_blas1": blas1.get("steps"),
                          "prepare_s": prep, "first_prepare_s": fresh.get("prepare_s"),
                          "c_source_kB": fresh.get("c_source_kB"), "generated_s": gen_s})
             say(f"  [case 2] n={n:2d} {basis:8}: {fmt_s(fast['wall_s'])} s, {fast['steps']} steps, prepare {prep:.1f} s"
+                + (f", {fmt_s(blas1['wall_s'])} s with 1 BLAS thread" if blas1 else "")
                 + (f", first time {fresh['prepare_s']:.1f} s" if fresh else ""))
     slopes = {}
     for basis in ("paper", "enriched"):
@@ -553,22 +572,28 @@ def case2(args) -> dict:
         if len(r) >= 2:
             n = [x["n"] for x in r]
             slopes[basis] = {k: loglog_slope(n, [x[k] for x in r]) for k in ("wall_s", "steps", "us_per_step")}
+            if all(x["wall_blas1_s"] for x in r):
+                slopes[basis]["wall_blas1_s"] = loglog_slope(n, [x["wall_blas1_s"] for x in r])
     return {"t_end": t_end, "eta": 1e-4, "rows": rows, "loglog_slopes_n>=4": slopes}
 
 
 def print_case2(res: dict) -> None:
     say(f"\n== case 2: scaling with n (paper-swing, eta = {res['eta']:g} s, rtol 1e-6, t_end = {res['t_end']:g} s) ==")
-    say(f"{'basis':9} {'n':>3} {'states':>6} {'wall [s]':>9} {'steps':>7} {'us/step':>8} {'prepare [s]':>12} "
-        f"{'first time [s]':>15} {'C [kB]':>7}")
+    say(f"{'basis':9} {'n':>3} {'states':>6} {'wall [s]':>9} {'steps':>7} {'us/step':>8} {'1 BLAS thread':>14} "
+        f"{'prepare [s]':>12} {'first time [s]':>15} {'C [kB]':>7}")
     for r in res["rows"]:
         first = "-" if r["first_prepare_s"] is None else f"{r['first_prepare_s']:.1f}"
         note = f"  (model generated now in {r['generated_s']:.0f} s)" if r["generated_s"] else ""
+        b1 = "-" if r["wall_blas1_s"] is None else fmt_s(r["wall_blas1_s"])
         say(f"{r['basis']:9} {r['n']:>3} {r['states']:>6} {fmt_s(r['wall_s']):>9} {r['steps']:>7} "
-            f"{r['us_per_step']:>8.1f} {r['prepare_s']:>12.2f} {first:>15} {r['c_source_kB'] or '-':>7}{note}")
+            f"{r['us_per_step']:>8.1f} {b1:>14} {r['prepare_s']:>12.2f} {first:>15} {r['c_source_kB'] or '-':>7}{note}")
     say("  prepare: building the reduced functions and loading the cached C library, as every new process does;"
-        " first time: the same with an empty library cache (C generated and compiled), in a fresh process")
+        " first time: the same with an empty library cache (C generated and compiled), in a fresh process;"
+        " 1 BLAS thread: wall [s] of the same run in a fresh process with OPENBLAS_NUM_THREADS=1")
     for basis, s in res["loglog_slopes_n>=4"].items():
-        say(f"  {basis}: cost ~ n^{s['wall_s']:.2f} (steps ~ n^{s['steps']:.2f}, time per step ~ n^{s['us_per_step']:.2f})")
+        b1 = f"; with 1 BLAS thread ~ n^{s['wall_blas1_s']:.2f}" if "wall_blas1_s" in s else ""
+        say(f"  {basis}: cost ~ n^{s['wall_s']:.2f} (steps ~ n^{s['steps']:.2f}, time per step ~ n^{s['us_per_step']:.2f})"
+            + b1)
 
 
 # ---------------------------------------------------------------------------
@@ -633,7 +658,7 @@ def case4(args) -> dict:
     a = {"runs": 16 if args.quick else args.batch, "t_end": 2.0 if args.quick else 20.0, "seed": 6}
     rows = []
     for workers, env in ((1, {}), (2, {}), (2, BLAS1)):
-        if env and args.no_blas_variant:
+        if env and not args.blas_variant:
             continue
         say(f"  [case 4] {a['runs']} runs, {workers} worker(s){' with OPENBLAS_NUM_THREADS=1' if env else ''} ...")
         r = run_child("batch", {**a, "workers": workers}, env)
@@ -695,8 +720,11 @@ def headline(results: dict) -> dict:
             by = {r["method"]: r for r in block["results"]}
             out[f"swing_{key}_wall_s"] = (by["cableswing"]["wall_s"], False)
             for name, r in by.items():
-                if name != "cableswing":
+                if name in BASELINES:
                     out[f"ratio_{name}_{key}"] = (None if r["failed"] else r["ratio"], r["ratio_is_lower_bound"])
+                    if "cableswing-tight" in by and not r["failed"]:
+                        tight = by["cableswing-tight"]
+                        out[f"tight_ratio_{name}_{key}"] = (r["wall_s"] / tight["wall_s"], r["ratio_is_lower_bound"])
     gen = {r["n"]: r["model_s"] for r in results.get("case3", {}).get("rows", [])}
     if 10 in gen:
         out["generation_n10_s"] = (gen[10], False)
@@ -726,10 +754,12 @@ def print_targets(results: dict) -> None:
         else:
             miss = f" ({v / limit:.2g} of the limit)" if not met and not lower else ""
         say(f"{label:48} {op + ' ' + format(limit, 'g'):>8} {('> ' if lower else '') + shown:>10}  {verdict}{miss}")
-    for key in sorted(k for k in vals if k.startswith("ratio") and k.endswith("eta0")):
+    say("no target; speed-up over the baselines at eta = 0, and over each baseline of the runtime at rtol 1e-8, "
+        "atol 1e-12 (tight: about the baselines' accuracy at rtol 1e-6, see case 1's error column):")
+    for key in sorted(k for k in vals if (k.startswith("ratio") and k.endswith("eta0")) or k.startswith("tight")):
         v, lower = vals[key]
         shown = "failed" if v is None else ("> " if lower else "") + f"{v:.3g}"
-        say(f"{'(no target) ' + key:48} {'':>8} {shown:>10}")
+        say(f"  {key:46} {'':>8} {shown:>10}")
 
 
 def _jsonable(x):
@@ -763,8 +793,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                     help=f"case 1's baselines, of {', '.join(BASELINES)} (default: all)")
     ap.add_argument("--no-compile", dest="compile", action="store_false",
                     help="case 2: skip the first-time compile of each model (into an empty cache)")
-    ap.add_argument("--no-blas-variant", action="store_true",
-                    help="case 4: skip the 2-worker batch with OPENBLAS_NUM_THREADS=1")
+    ap.add_argument("--no-blas-variant", dest="blas_variant", action="store_false",
+                    help="cases 2 and 4: skip the runs with OPENBLAS_NUM_THREADS=1")
     ap.add_argument("--out", type=Path, default=None,
                     help="JSON results (default results/bench.json, results/bench-quick.json with --quick)")
     ap.add_argument("--child", nargs=2, metavar=("TASK", "JSON"), help=argparse.SUPPRESS)
@@ -775,7 +805,7 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     if args.child:
         task, payload = args.child
-        tasks = {"batch": child_batch, "single": child_single, "prepare": child_prepare}
+        tasks = {"batch": child_batch, "single": child_single, "prepare": child_prepare, "fast": child_fast}
         print(json.dumps(tasks[task](json.loads(payload))))
         return 0
     cases = sorted({int(c) for c in args.cases.split(",")})
