@@ -16,8 +16,9 @@ Structure, and how it is used:
   through the solve: d(Mr^-1 r) = Mr^-1 (dr - dMr acc). With
   K = d(r - Mr a_bar)/dx at a_bar = acc (SX, sparse), the lower block of
   the state Jacobian is Mr^-1 K, one factorisation for all columns. Measured
-  on paper n = 10: 0.1 ms per Jacobian, against 1.5 ms (and 25 MB of C) for
-  CasADi's own derivative of the solve.
+  on paper n = 10: 0.1 ms per Jacobian alone (0.18 ms per call inside CVODES,
+  with the call and the copy into its matrix), against 1.5 ms (and 25 MB of C)
+  for CasADi's own derivative of the solve.
 
 The state is x = (p1, p1d, w), w the actuator work and the dissipated
 energy. Every function here takes (x, l, v, a, p); :func:`reduced_functions`

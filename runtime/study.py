@@ -346,7 +346,9 @@ def complete_rows(d: StudyDefinition, status: np.ndarray) -> tuple[np.ndarray, i
 def _indices(d: StudyDefinition, X: np.ndarray, y: np.ndarray) -> dict:
     if d.method == "sobol":
         from SALib.analyze import sobol
-        r = sobol.analyze(d.problem(), y, calc_second_order=False, seed=d.seed)
+        # SALib's Sobol' analysis ignores a seed of 0 (it tests `if seed:`) and then bootstraps unseeded, so the
+        # confidence intervals would differ from run to run: offset it
+        r = sobol.analyze(d.problem(), y, calc_second_order=False, seed=d.seed + 1)
     else:
         from SALib.analyze import morris
         r = morris.analyze(d.problem(), X, y, num_levels=d.levels, seed=d.seed)
@@ -524,6 +526,8 @@ def run_study(scenario: Scenario, method: str = "sobol", ranges=None, samples: i
         ``X`` (run, parameter), ``Y`` (run, output), ``status``, ``reason``,
         ``wall_s`` (run), the ranges, and the indices (output, parameter).
     """
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise StudyError(f"seed = {seed!r}: expected an integer >= 0")
     params = _parameters(ranges, scenario)
     names = tuple(expand_outputs(outputs, scenario.m, scenario.t_end))
     d = StudyDefinition(method, params, samples, names, {"scenario": scenario.to_dict()}, seed, levels)

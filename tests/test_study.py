@@ -272,6 +272,7 @@ def test_every_backend_gives_the_same_bytes(short):
     for other in (pool, dask):
         assert np.array_equal(other.Y.values, serial.Y.values)
         assert np.array_equal(other.S1.values, serial.S1.values, equal_nan=True)
+        assert np.array_equal(other.S1_conf.values, serial.S1_conf.values, equal_nan=True)
 
 
 def test_bad_backend_arguments(short):
