@@ -18,22 +18,12 @@ import time
 import numpy as np
 
 from cableswing.runtime.model import load_model
-from cableswing.runtime.outputs import evaluate_outputs
-from cableswing.runtime.ranges import StudyParameter, apply_sample, nominal
 from cableswing.runtime.scenario import apply_overrides, load_case
-from cableswing.runtime.sensitivity import local_sensitivities
+from cableswing.runtime.sensitivity import central_differences, local_sensitivities
 from cableswing.runtime.simulate import simulate
 
 PARAMS = ["m_c", "I_xx", "E", "L", "rho", "sheave_m", "joint_radius", "amplitude"]
 OUTPUTS = ["peak_tension", "peak_roll"]
-
-
-def central(sc, model, name, rel):
-    v0 = nominal(sc, name)
-    par = [StudyParameter(name, 0.0, 0.0, v0)]
-    y = [evaluate_outputs(simulate(apply_sample(sc, par, [v0 * (1 + s * rel)]), model=model), OUTPUTS)
-         for s in (1, -1)]
-    return (y[0] - y[1]) / (2 * rel * v0)
 
 
 def main() -> None:
@@ -56,7 +46,7 @@ def main() -> None:
     t_grad = time.perf_counter() - tic
     tight = apply_overrides(sc, [f"rtol={args.rtol}", f"atol={args.rtol * 1e-3}", "max_steps=1000000"])
     ad = local_sensitivities(tight, PARAMS, OUTPUTS, mode=args.mode, model=model)
-    fd = {rel: np.array([central(tight, model, p, rel) for p in PARAMS]).T for rel in (1e-4, 2e-4)}
+    fd = {rel: central_differences(tight, PARAMS, OUTPUTS, rel, model) for rel in (1e-4, 2e-4)}
     el = lambda d: d * ad.theta[None, :] / ad.values[:, None]  # noqa: E731
     rows = []
     print(f"paper-swing {' '.join(base)}: rtol {args.rtol:g} for AD ({args.mode}) and FD")

@@ -133,7 +133,7 @@ def _floats(text: str) -> list[float]:
 
 def cmd_amplitude_study(args) -> int:
     from .plots import plot_amplitude_study
-    from .studies import MEASURES, amplitude_study, first_departure, to_json
+    from .sweeps import MEASURES, amplitude_study, first_departure, to_json
     sc = _scenario(args)
     rows = amplitude_study(sc, _floats(args.amplitudes), progress=None if args.json else print)
     out = Path(args.out or f"results/{sc.name}-amplitude")
@@ -153,7 +153,7 @@ def cmd_amplitude_study(args) -> int:
 
 def cmd_converge(args) -> int:
     from .plots import plot_convergence_errors, plot_convergence_histories
-    from .studies import convergence_study, to_json
+    from .sweeps import convergence_study, to_json
     sc = _scenario(args)
     ns = [int(x) for x in args.modes.split(",")]
     study = convergence_study(sc, ns, args.basis.split(","), simulate_runs=not args.no_simulate,

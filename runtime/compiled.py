@@ -117,17 +117,12 @@ CASADI_SYMBOL_EXPORT int jac_{f}_work(casadi_int* sz_arg, casadi_int* sz_res, ca
 """
 
 
-def _work_res(f: ca.Function) -> int:
-    """Size of the res array that f's generated code may use (its outputs and its scratch)."""
-    return int(f.sz_res())
-
-
 def _jacobian_wrapper(f: ca.Function, jx: ca.Function, ju: ca.Function) -> str:
     nin, nout = f.n_in() + f.n_out(), f.n_in()
     if jx.n_in() != nin or ju.n_in() != nin or jx.n_out() != 1 or ju.n_out() != nout - 1:
         raise ValueError(f"Jacobian blocks of {f.name()} must take its {f.n_in()} inputs and {f.n_out()} outputs "
                          f"and return the block of the first input ({jx.name()}) and of the others ({ju.name()})")
-    nres = max(_work_res(jx), _work_res(ju), nout)
+    nres = max(int(jx.sz_res()), int(ju.sz_res()), nout)  # generated code may use res beyond its outputs
     return _JAC_TEMPLATE.format(f=f.name(), jx=jx.name(), ju=ju.name(), nin=nin, nout=nout, nres=nres)
 
 

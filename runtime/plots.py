@@ -273,7 +273,7 @@ def plot_amplitude_study(rows, path, limit: float = 0.01) -> Path:
     """Linear against exact constraints vs actuator amplitude: relative differences, log scale, 1 % line."""
     import matplotlib
 
-    from .studies import MEASURES
+    from .sweeps import MEASURES
 
     ok = [r for r in rows if "relative_difference" in r]
     amp = np.array([r["amplitude_m"] for r in ok])

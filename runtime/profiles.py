@@ -671,13 +671,19 @@ class Actuation:
     def function(self) -> ca.Function:
         """``ca.Function('actuation', [t], [l, v, a])``, each output an m-vector (m, 1)."""
         if self._function is None:
-            t = ca.SX.sym("t")
-            per_actuator = {name: ca.SX(p.position(t)) for name, p in self.profiles.items()}
-            l = ca.vertcat(*[per_actuator[name] for name in self.cable_actuator])
-            v = ca.jacobian(l, t)
-            a = ca.jacobian(v, t)
-            self._function = ca.Function("actuation", [t], [l, v, a], ["t"], ["l", "v", "a"])
+            self._function = self.function_of(self.profiles)
         return self._function
+
+    def function_of(self, profiles: Mapping[str, Profile], params: ca.SX | None = None) -> ca.Function:
+        """``t -> (l, v, a)`` with other ``profiles`` (by actuator) whose fields may be the symbols ``params``,
+        which become a second input ``theta`` (for derivatives with respect to profile parameters)."""
+        t = ca.SX.sym("t")
+        per_actuator = {name: ca.SX(p.position(t)) for name, p in profiles.items()}
+        l = ca.vertcat(*[per_actuator[name] for name in self.cable_actuator])
+        v = ca.jacobian(l, t)
+        a = ca.jacobian(v, t)
+        ins, names = ([t], ["t"]) if params is None else ([t, params], ["t", "theta"])
+        return ca.Function("actuation", ins, [l, v, a], names, ["l", "v", "a"])
 
     def evaluate(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """l, v, a at an array of times, each of shape (len(times), m).

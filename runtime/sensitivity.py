@@ -44,12 +44,13 @@ import numpy as np
 import xarray as xr
 
 from .model import Model, load_model
-from .outputs import expand_outputs, parse_output
+from .outputs import evaluate_outputs, expand_outputs, parse_output
 from .ranges import RangesError, StudyParameter, apply_sample, nominal, slots
 from .reduced import independent, reduced_functions
 from .scenario import Scenario, ScenarioError
-from .solve import SolverOptions, _integrator_opts, _segments, ode_scheme
-from .statics import _residual_function, held_coordinates, static_equilibrium
+from .simulate import simulate, solver_options
+from .solve import SolverOptions, _integrator_opts, _ode_problem, _segments, impulsive_velocities, ode_scheme
+from .statics import _residual_function, _scaled_lstsq, free_unknowns, held_coordinates, static_equilibrium
 
 MOVING_BREAKS = ("t_start", "t0", "duration")
 
@@ -115,7 +116,8 @@ def _model_map(sc: Scenario, model: Model, names: list[str]) -> np.ndarray:
 
 def _symbolic_actuation(sc: Scenario, names: list[str], theta: ca.SX):
     """actuation (t, theta) -> (l, v, a) with the profile parameters among ``names`` as symbols."""
-    act = copy.deepcopy(sc.actuation())
+    act = sc.actuation()
+    profiles = dict(act.profiles)
     for j, name in enumerate(names):
         if not _is_profile_parameter(sc, name):
             continue
@@ -125,14 +127,10 @@ def _symbolic_actuation(sc: Scenario, names: list[str], theta: ca.SX):
                 raise SensitivityError(f"sensitivity parameter {name!r} moves a break point of actuator "
                                        f"{actuator!r}; derivatives with respect to switching times are not "
                                        "supported")
-            prof = copy.copy(act.profiles[actuator])
+            prof = copy.copy(profiles[actuator])
             object.__setattr__(prof, field, theta[j])  # frozen dataclass; position() only does arithmetic
-            act.profiles[actuator] = prof
-    t = ca.SX.sym("t")
-    per = {name: ca.SX(pr.position(t)) for name, pr in act.profiles.items()}
-    l = ca.vertcat(*[per[name] for name in act.cable_actuator])
-    v = ca.jacobian(l, t)
-    return ca.Function("actuation_theta", [t, theta], [l, v, ca.jacobian(v, t)])
+            profiles[actuator] = prof
+    return act.function_of(profiles, theta)
 
 
 # -- the start: statics and velocities as functions of theta ----------------------------------------
@@ -142,27 +140,15 @@ def _static_start(model: Model, p0, l0, dl0, D) -> tuple[np.ndarray, np.ndarray]
     st = static_equilibrium(model, p0, l0)
     n = model.n_q
     z = np.concatenate([st.q, st.tension])
-    held = held_coordinates(model)
-    free = np.array([i for i, nm in enumerate(model.q_names) if nm not in held] + list(range(n, n + model.m)))
+    free = free_unknowns(model, held_coordinates(model))
     zs, ls, ps = ca.SX.sym("z", z.size), ca.SX.sym("l", model.m), ca.SX.sym("p", len(p0))
     r = _residual_function(model)(zs, ls, ps)[0]
     jac = ca.Function("static_jac", [zs, ls, ps], [ca.jacobian(r, zs), ca.jacobian(r, ls), ca.jacobian(r, ps)])
     Rz, Rl, Rp = (np.asarray(a) for a in jac(z, l0, p0))
     rhs = (Rp @ D + Rl @ dl0)[free]
     dz = np.zeros((z.size, D.shape[1]))
-    dz[free] = -np.linalg.lstsq(Rz[np.ix_(free, free)], rhs, rcond=1e-12)[0]
+    dz[free] = -_scaled_lstsq(Rz[np.ix_(free, free)], rhs)  # the Newton step's own solve
     return st.q, dz[:n]
-
-
-def _start_velocities(model: Model, q0, P, l0, v0) -> ca.MX:
-    """Impulsive start velocities (least kinetic energy with G qd + dg/dl v = 0) as an MX expression."""
-    n, m = model.n_q, model.m
-    zq, zm = ca.MX(n, 1), ca.MX(m, 1)
-    G = model["constraint_jacobian"](q0, zq, l0, v0, zm, P)
-    b = -model["constraint_rate"](q0, zq, l0, v0, zm, P)
-    M = model["mass_matrix"](q0, zq, l0, v0, zm, P)
-    K = ca.vertcat(ca.horzcat(M, G.T), ca.horzcat(G, ca.MX(m, m)))
-    return ca.solve(K, ca.vertcat(zq, b))[:n]
 
 
 # -- the simulation as a CasADi expression -------------------------------------------------------
@@ -186,30 +172,24 @@ class _Graph:
         dl0 = np.asarray(ca.Function("dl0", [th], [ca.jacobian(l0, th)])(self.theta0))
         q0n, dq0 = _static_start(model, self.p0, np.asarray(act(0.0, self.theta0)[0]).ravel(), dl0, D)
         q0 = q0n + dq0 @ (th - self.theta0)  # exact value and first derivative at theta0
-        qd0 = _start_velocities(model, q0, P, l0, v0)
+        qd0 = impulsive_velocities(model, q0, l0, v0, P)
         ind = independent(model)
         x = ca.vertcat(q0[ind], qd0[ind], ca.MX(2, 1))
         self.grid, segs = _segments(sc.t_end, opts.dt, sc.actuation().breakpoints(sc.t_end))
         scheme = ode_scheme(model, self.p0, opts.scheme)
-        dae = self._problem(model, act, n_th, compiled)
-        cols = [x]
+        dae = _ode_problem(model, act, compiled, n_th)
+        cols, cache = [x], {}
         for t0, tout in segs:
-            F = ca.integrator("sens_chunk", "cvodes", dae, 0.0, list(tout), _integrator_opts(opts, "cvodes", scheme))
-            X = F(x0=x, p=ca.vertcat(P, th, t0))["xf"]
+            key = tuple(tout)  # equal chunks share one integrator, as in solve
+            if key not in cache:
+                cache[key] = ca.integrator("sens_chunk", "cvodes", dae, 0.0, list(tout),
+                                           _integrator_opts(opts, "cvodes", scheme))
+            X = cache[key](x0=x, p=ca.vertcat(P, th, t0))["xf"]
             on_grid = np.isin(np.round(tout + t0, 12), self.grid)
             cols += [X[:, k] for k in np.flatnonzero(on_grid)]
             x = X[:, -1]
         self.function = ca.Function("histories", [th], list(self._histories(model, act, ca.horzcat(*cols), P, th)),
                                     ["theta"], ["tension", "alpha", "beta", "u_end"])
-
-    @staticmethod
-    def _problem(model: Model, act: ca.Function, n_th: int, compiled: bool) -> dict:
-        fns = reduced_functions(model, compiled=compiled)
-        nx = fns["reduced_ode"].size1_in(0)
-        tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
-        x, P, th = ca.MX.sym("x", nx), ca.MX.sym("p", len(model.p_names)), ca.MX.sym("theta", n_th)
-        l, v, a = act(tau + t0, th)
-        return {"t": tau, "x": x, "p": ca.vertcat(P, th, t0), "ode": fns["reduced_ode"](x, l, v, a, P)}
 
     def _histories(self, model: Model, act: ca.Function, X, P, th):
         K = len(self.grid)
@@ -287,7 +267,6 @@ def local_sensitivities(sc: Scenario, parameters: list[str], outputs: list[str],
         raise SensitivityError(str(exc).replace("study parameter", "sensitivity parameter")) from None
     model = model or load_model(**sc.model_spec())
     outputs = expand_outputs(outputs, model.m, sc.t_end)
-    from .simulate import solver_options
     tic = _time.perf_counter()
     g = _Graph(sc, model, list(parameters), solver_options(sc), compiled=mode == "adjoint" and sc.solver["compiled"])
     wall = {"build_s": _time.perf_counter() - tic}
@@ -296,7 +275,6 @@ def local_sensitivities(sc: Scenario, parameters: list[str], outputs: list[str],
     for k in ("alpha", "beta"):
         H[k] = H[k].ravel()
     wall["simulate_s"] = _time.perf_counter() - tic
-    from .outputs import evaluate_outputs
     ds = xr.Dataset({"tension": (("time", "cable"), H["tension"]), "alpha": ("time", H["alpha"]),
                      "beta": ("time", H["beta"]), "u_end": (("time", "cable"), H["u_end"])},
                     coords={"time": g.grid, "cable": np.arange(1, model.m + 1)})
@@ -323,3 +301,18 @@ def _derivatives(g: _Graph, weights, mode: str, history: bool = False):
     # one reverse sweep per output (ca.gradient is reverse mode): the backward CVODES integration
     grads = [ca.gradient(ca.dot(ca.DM(w.reshape(hist[k].shape, order="F")), hist[k]), th) for k, w in weights]
     return np.asarray(ca.Function("dY", [th], [ca.horzcat(*grads).T])(g.theta0)), None
+
+
+def central_differences(sc: Scenario, parameters: list[str], outputs: list[str], rel: float,
+                        model: Model | None = None) -> np.ndarray:
+    """(outputs x parameters) central differences of the same simulation, relative step ``rel``: the check
+    on the derivatives above (never used to compute them). ``outputs`` must be expanded names."""
+    model = model or load_model(**sc.model_spec())
+    out = np.zeros((len(outputs), len(parameters)))
+    for j, name in enumerate(parameters):
+        v0 = nominal(sc, name)
+        par = [StudyParameter(name, 0.0, 0.0, v0)]
+        y = [evaluate_outputs(simulate(apply_sample(sc, par, [v0 * (1 + s * rel)]), model=model), outputs)
+             for s in (1, -1)]
+        out[:, j] = (y[0] - y[1]) / (2 * rel * v0)
+    return out

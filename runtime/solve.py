@@ -92,19 +92,19 @@ def _power_function(model: Model, actuation: ca.Function) -> ca.Function:
     return ca.Function("power", [t, q, qd, qdd, lam, p], [ca.vertcat(ca.dot(force, v), 2 * D)])
 
 
-def _ode_problem(model: Model, actuation: ca.Function, compiled: bool = True) -> dict:
-    """The CVODES problem: the (compiled) reduced ODE with this run's actuation.
+def _ode_problem(model: Model, actuation: ca.Function, compiled: bool = True, n_theta: int = 0) -> dict:
+    """The CVODES problem: the (compiled) reduced ODE with this run's actuation; parameters (p, theta, t0).
 
     Integrator time is local to a chunk, t = tau + t0 with t0 a parameter, so that one integrator
-    serves many chunks.
+    serves many chunks. With ``n_theta`` > 0 the actuation is ``(t, theta) -> (l, v, a)`` (profile
+    parameters as symbols, for sensitivities).
     """
     fns = reduced_functions(model, compiled=compiled)
     nx = fns["reduced_ode"].size1_in(0)
-    tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
+    tau, t0, th = ca.MX.sym("tau"), ca.MX.sym("t0"), ca.MX.sym("theta", n_theta)
     x, p = ca.MX.sym("x", nx), ca.MX.sym("p", len(model.p_names))
-    l, v, a = actuation(tau + t0)
-    return {"t": tau, "x": x, "p": ca.vertcat(p, t0), "ode": fns["reduced_ode"](x, l, v, a, p),
-            }
+    l, v, a = actuation(tau + t0, th) if n_theta else actuation(tau + t0)
+    return {"t": tau, "x": x, "p": ca.vertcat(p, th, t0), "ode": fns["reduced_ode"](x, l, v, a, p)}
 
 
 def ode_scheme(model: Model, p, scheme: str = "auto") -> str:
@@ -304,6 +304,20 @@ def integrate_dae(model: Model, p, actuation: ca.Function, breaks, t_end: float,
     return tr
 
 
+def impulsive_velocities(model: Model, q0, l0, v0, p):
+    """qd of least kinetic energy with G qd + dg/dl v = 0: [M G^T; G 0] [qd; mu] = [0; b], b = -g_dot(qd = 0).
+
+    Works on numbers and on CasADi expressions alike (sensitivities differentiate it).
+    """
+    n, m = model.n_q, model.m
+    zq, zm = ca.DM.zeros(n), ca.DM.zeros(m)
+    G = model["constraint_jacobian"](q0, zq, l0, v0, zm, p)
+    b = -model["constraint_rate"](q0, zq, l0, v0, zm, p)
+    M = model["mass_matrix"](q0, zq, l0, v0, zm, p)
+    K = ca.vertcat(ca.horzcat(M, G.T), ca.horzcat(G, ca.DM.zeros(m, m)))
+    return ca.solve(K, ca.vertcat(zq, b))[:n]
+
+
 def initial_velocities(model: Model, p, q0, l0, v0, start: str = "impulsive") -> np.ndarray:
     """Velocities consistent with G qd + dg/dl v(0) = 0 (MODEL.md section 7).
 
@@ -321,9 +335,7 @@ def initial_velocities(model: Model, p, q0, l0, v0, start: str = "impulsive") ->
     if not np.any(b):
         return zq
     if start == "impulsive":
-        M = np.asarray(model["mass_matrix"](q0, zq, l0, v0, zm, p))
-        K = np.block([[M, G.T], [G, np.zeros((m, m))]])
-        return np.linalg.solve(K, np.concatenate([zq, b]))[:n]
+        return np.asarray(impulsive_velocities(model, q0, l0, v0, p)).ravel()
     Gp = G[:, -6:]
     pose_d, *_ = np.linalg.lstsq(Gp, b, rcond=None)
     if np.linalg.norm(Gp @ pose_d - b) > 1e-9 * np.linalg.norm(b):

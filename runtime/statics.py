@@ -64,12 +64,20 @@ def _scaled_lstsq(J: np.ndarray, b: np.ndarray) -> np.ndarray:
     rs = inv(np.abs(J).max(axis=1))
     Jr = J * rs[:, None]
     cs = inv(np.abs(Jr).max(axis=0))
-    y, *_ = np.linalg.lstsq(Jr * cs[None, :], b * rs, rcond=1e-10)
-    return y * cs
+    b = np.asarray(b)
+    shape = (-1,) + (1,) * (b.ndim - 1)  # b may hold several right-hand sides as columns
+    y, *_ = np.linalg.lstsq(Jr * cs[None, :], b * rs.reshape(shape), rcond=1e-10)
+    return y * cs.reshape(shape)
 
 
 def held_coordinates(model: Model) -> tuple[str, ...]:
     return HELD_LINEAR if model.constraint == "linear" else ()
+
+
+def free_unknowns(model: Model, held: tuple[str, ...]) -> np.ndarray:
+    """Indices into z = (q, lam) that Newton's method solves for: all but the held coordinates."""
+    n = model.n_q
+    return np.array([i for i, name in enumerate(model.q_names) if name not in held] + list(range(n, n + model.m)))
 
 
 def static_equilibrium(model: Model, p, l, held: tuple[str, ...] | None = None,
@@ -85,7 +93,7 @@ def static_equilibrium(model: Model, p, l, held: tuple[str, ...] | None = None,
     held = held_coordinates(model) if held is None else held
     f = _residual_function(model)
     n, m = model.n_q, model.m
-    free = np.array([i for i, name in enumerate(model.q_names) if name not in held] + list(range(n, n + m)))
+    free = free_unknowns(model, held)
     z = np.zeros(n + m)
     if q0 is not None:
         z[:n] = q0

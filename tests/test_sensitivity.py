@@ -5,9 +5,8 @@ import numpy as np
 import pytest
 
 from cableswing.runtime.outputs import evaluate_outputs
-from cableswing.runtime.ranges import StudyParameter, apply_sample, nominal
 from cableswing.runtime.scenario import apply_overrides, load_case
-from cableswing.runtime.sensitivity import SensitivityError, local_sensitivities
+from cableswing.runtime.sensitivity import SensitivityError, central_differences, local_sensitivities
 from cableswing.runtime.simulate import simulate
 
 #: n = 2 and 1.5 s keep it quick; the window holds the 1 s switch of actuator A, so the peak sits after a jump
@@ -15,16 +14,6 @@ from cableswing.runtime.simulate import simulate
 CASE = ["n=2", "t_end=1.5", "eta=1e-4", "rtol=1e-10", "atol=1e-12"]
 PARAMS = ["m_c", "E", "amplitude", "joint_radius"]
 OUTPUTS = ["peak_tension", "tension_range", "peak_roll", "rms_u_end", "tension_at:1.234_1"]
-
-
-def _central_differences(sc, names, outputs, rel):
-    out = np.zeros((len(outputs), len(names)))
-    for j, name in enumerate(names):
-        v0 = nominal(sc, name)
-        par = [StudyParameter(name, 0.0, 0.0, v0)]
-        y = [evaluate_outputs(simulate(apply_sample(sc, par, [v0 + s * rel * v0])), outputs) for s in (1, -1)]
-        out[:, j] = (y[0] - y[1]) / (2 * rel * v0)
-    return out
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +30,7 @@ def test_forward_sensitivities_match_central_differences(forward):
     (a parameter that barely moves an output) are not evidence either way and are skipped; most must pass it.
     """
     sc, s = forward
-    fd1, fd2 = (_central_differences(sc, PARAMS, s.outputs, rel) for rel in (1e-4, 2e-4))
+    fd1, fd2 = (central_differences(sc, PARAMS, s.outputs, rel) for rel in (1e-4, 2e-4))
     accurate = np.abs(fd1 - fd2) <= 1e-5 * np.abs(fd1)
     assert accurate.sum() >= 0.6 * accurate.size
     err = np.abs(s.derivatives - fd1) / np.abs(fd1)

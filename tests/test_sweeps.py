@@ -1,11 +1,11 @@
-"""The sweeps of runtime/studies.py: failures are recorded, errors are measured against the exact values."""
+"""The sweeps of runtime/sweeps.py: failures are recorded, errors are measured against the exact values."""
 from __future__ import annotations
 
 import json
 
 from cableswing.runtime.cli import main
 from cableswing.runtime.scenario import apply_overrides, load_case
-from cableswing.runtime.studies import amplitude_study, first_departure
+from cableswing.runtime.sweeps import amplitude_study, first_departure
 
 
 def test_amplitude_study_records_failures_and_compares():
