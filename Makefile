@@ -19,7 +19,10 @@ venv: $(STAMP)
 model: $(STAMP)
 	$(PY) -m cableswing.modeling.generate $(ARGS)
 
+## ruff (lint and format) and the tests
 test: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 	$(PY) -m pytest -q
 
 ## the paper's swing case: result file, plots and a summary in $(OUT)

@@ -14,6 +14,7 @@ Cases (``--cases 1,2,...``; benchmarks/README.md says what each measures):
 Nothing here is a test: it prints and writes ``results/bench.json`` (``--out``). ``--quick`` is a
 smoke run (short t_end, few n, small batch, short budget).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,11 +31,13 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from cableswing.runtime import reduced, solve
-from cableswing.runtime.model import Model, StaleModelError, load_model
-from cableswing.runtime.results import build_dataset, energy_balance
-from cableswing.runtime.scenario import Scenario, apply_overrides, load_case
-from cableswing.runtime.simulate import check_sheaves_stay_on_cable, initial_state, simulate, solver_options
+from cableswing import Scenario, Simulation, load_case
+from cableswing.core import pipeline
+from cableswing.core import reduced_ode as reduced
+from cableswing.core.initial_state import initial_state
+from cableswing.core.integration_loop import integrator_options, output_segments
+from cableswing.core.model import CorruptModelError, Model, load_model
+from cableswing.core.ode import ode_problem, ode_scheme
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL_CACHE = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "cableswing" / "bench-models"
@@ -57,24 +60,38 @@ TARGETS = [
 # small helpers
 # ---------------------------------------------------------------------------
 
+
 def say(*args) -> None:
     print(*args, flush=True)
 
 
 def swing(n: int = 10, basis: str = "paper", eta: float = 1e-4, t_end: float = 20.0) -> Scenario:
     """paper-swing with these choices, rtol 1e-6 (atol is the scenario's, 1e-9)."""
-    return apply_overrides(load_case("paper-swing"), [f"n={n}", f"basis={basis}", f"eta={eta}",
-                                                      f"t_end={t_end}", "rtol=1e-6"])
+    return load_case("paper-swing").replace(n=n, basis=basis, eta=eta, t_end=t_end, rtol=1e-6)
 
 
 def machine() -> dict:
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.processor())
+    cpu = next(
+        (
+            line.split(":", 1)[1].strip()
+            for line in Path("/proc/cpuinfo").read_text().splitlines()
+            if line.startswith("model name")
+        ),
+        platform.processor(),
+    )
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
     import scipy
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "casadi": ca.__version__,
-            "numpy": np.__version__, "scipy": scipy.__version__, "commit": commit.stdout.strip(),
-            "loadavg_start": os.getloadavg()}
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "casadi": ca.__version__,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "commit": commit.stdout.strip(),
+        "loadavg_start": os.getloadavg(),
+    }
 
 
 def ranges_of(T: np.ndarray) -> dict:
@@ -111,12 +128,14 @@ class ChildMemory:
 
     def __init__(self, dt: float = 0.2):
         import threading
+
         self.dt, self.peaks, self.total = dt, {}, 0.0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
     def _run(self):
         import psutil
+
         me = psutil.Process()
         while not self._stop.is_set():
             kids = [c.pid for c in me.children(recursive=True)]
@@ -147,11 +166,12 @@ def run_child(task: str, args: dict, env: dict | None = None, timeout: float | N
 # case 1: the fast runtime against the baselines
 # ---------------------------------------------------------------------------
 
+
 class NumpyReducedODE:
     """The baselines' right-hand side: the same reduced ODE, evaluated from Python with numpy.
 
     Mr and r come from an uncompiled CasADi function of (x, l, v, a, p) built from the same SX
-    expressions as the runtime's (``reduced._Symbols``), evaluated in CasADi's virtual machine; l, v, a
+    expressions as the runtime's (``reduced.ReducedSymbols``), evaluated in CasADi's virtual machine; l, v, a
     from the actuation function; then ``np.linalg.solve``. The functions are called through CasADi's
     buffer interface (numpy arrays in and out, no DM conversions): the cheapest way to call them from
     Python, so that the baselines are not slowed by the call path (``rhs_naive`` is the plain DM
@@ -163,13 +183,13 @@ class NumpyReducedODE:
     """
 
     def __init__(self, model: Model, p, actuation: ca.Function):
-        s = reduced._Symbols(model)
+        s = reduced.ReducedSymbols(model)
         nr = self.nr = s.nr
         t = ca.SX.sym("t")
         self.act = ca.Function("act", [t], [ca.densify(o) for o in actuation(t)])
         self.terms = ca.Function("terms", s.inputs, [ca.densify(s.Mr), ca.densify(s.r)])
         a_bar = ca.SX.sym("a_bar", nr)
-        K = ca.jacobian(s.r - s.Mr @ a_bar, s.x)[:, :2 * nr]
+        K = ca.jacobian(s.r - s.Mr @ a_bar, s.x)[:, : 2 * nr]
         self.kfun = ca.Function("K", s.inputs + [a_bar], [ca.densify(K)])
         m = model.m
         self.T, self.x = np.zeros(1), np.zeros(2 * nr + 2)
@@ -193,17 +213,17 @@ class NumpyReducedODE:
     def _eval(self, t, y):
         self.T[0] = t
         self._act[1]()
-        self.x[:2 * self.nr] = y
+        self.x[: 2 * self.nr] = y
         self._terms[1]()
 
     def rhs(self, t, y):
         self._eval(t, y)
-        return np.concatenate([y[self.nr:], np.linalg.solve(self.Mr, self.r)])
+        return np.concatenate([y[self.nr :], np.linalg.solve(self.Mr, self.r)])
 
     def rhs_naive(self, t, y):
         l, v, a = self.act(t)
         Mr, r = self.terms(np.concatenate([y, [0.0, 0.0]]), l, v, a, self.p)
-        return np.concatenate([y[self.nr:], np.linalg.solve(Mr.full(), r.full().ravel())])
+        return np.concatenate([y[self.nr :], np.linalg.solve(Mr.full(), r.full().ravel())])
 
     def jac(self, t, y):
         self._eval(t, y)
@@ -233,13 +253,22 @@ def _per_call_us(fn, *args, k: int = 2000) -> float:
 
 #: baseline name -> (scipy method, Jacobian): "numjac" is solve_ivp's default (scipy's adaptive
 #: finite differences), "fd" plain forward differences (scipy.optimize's approx_derivative), "exact" NumpyReducedODE.jac
-BASELINES = {"rk45": ("RK45", None), "radau-numjac": ("Radau", "numjac"), "radau-fd": ("Radau", "fd"),
-             "radau-exact": ("Radau", "exact")}
+BASELINES = {
+    "rk45": ("RK45", None),
+    "radau-numjac": ("Radau", "numjac"),
+    "radau-fd": ("Radau", "fd"),
+    "radau-exact": ("Radau", "exact"),
+}
 #: tighter runs of the runtime: "tight" to compare at about the baselines' accuracy, "reference" to measure it
-TIGHT, REFERENCE = ["rtol=1e-8", "atol=1e-12"], ["rtol=1e-10", "atol=1e-13"]
-LABELS = {"cableswing-tight": "cableswing, rtol 1e-8", "reference": "reference, rtol 1e-10",
-          "rk45": "(a) scipy RK45", "radau-numjac": "(b) Radau, scipy's FD J", "radau-fd": "(b) Radau, forward-diff J",
-          "radau-exact": "(b) Radau, exact J"}
+TIGHT, REFERENCE = {"rtol": 1e-8, "atol": 1e-12}, {"rtol": 1e-10, "atol": 1e-13}
+LABELS = {
+    "cableswing-tight": "cableswing, rtol 1e-8",
+    "reference": "reference, rtol 1e-10",
+    "rk45": "(a) scipy RK45",
+    "radau-numjac": "(b) Radau, scipy's FD J",
+    "radau-fd": "(b) Radau, forward-diff J",
+    "radau-exact": "(b) Radau, exact J",
+}
 
 
 def _jacobian(ode: NumpyReducedODE, kind: str | None) -> dict:
@@ -250,6 +279,7 @@ def _jacobian(ode: NumpyReducedODE, kind: str | None) -> dict:
 
         def fd(t, y):
             return approx_derivative(lambda z: ode.rhs(t, z), y, method="2-point", f0=ode.rhs(t, y))
+
         return {"jac": fd}
     return {}
 
@@ -259,18 +289,19 @@ def run_baseline(model: Model, sc: Scenario, name: str, budget: float) -> dict:
     dense output on the 0.01 s grid), restarted at the actuation's break points as the runtime is;
     stopped after ``budget`` seconds of wall time."""
     from scipy.integrate import RK45, Radau
+
     method, jac_kind = BASELINES[name]
     cls = {"RK45": RK45, "Radau": Radau}[method]
-    p = sc.parameter_values(model.p_names)
+    p = sc.parameter_values(model.parameters)
     actuation = sc.actuation()
     act = actuation.function()
     ode = NumpyReducedODE(model, p, act)
-    rtol, atol, dt = sc.solver["rtol"], sc.solver["atol"], sc.solver["dt"]
+    rtol, atol, dt = sc.solver.rtol, sc.solver.atol, sc.solver.dt
     grid = np.round(np.arange(0.0, sc.t_end + 0.5 * dt, dt), 12)
     cuts = [0.0, *actuation.breakpoints(sc.t_end), float(grid[-1])]
     kw = _jacobian(ode, jac_kind)
     tic = time.perf_counter()
-    st, qd0 = initial_state(model, p, act, sc.solver["start"])
+    st, qd0 = initial_state(model, p, act, sc.solver.start)
     ind = reduced.independent(model)
     y = np.concatenate([st.q[ind], qd0[ind]])
     ys, k_next, steps, counts, t, status = [y], 1, 0, {"nfev": 0, "njev": 0, "nlu": 0}, 0.0, "done"
@@ -303,48 +334,77 @@ def run_baseline(model: Model, sc: Scenario, name: str, budget: float) -> dict:
             break
     wall = time.perf_counter() - tic
     Y = np.array(ys)
-    T = ode.tension(grid[:len(Y)], Y)
-    return {"method": name, "status": status, "t_reached": float(t), "wall_s": time.perf_counter() - tic,
-            "integration_s": wall, "steps": steps, **counts, "tension": T,
-            "rhs_us": _per_call_us(ode.rhs, 0.5, y), "rhs_naive_us": _per_call_us(ode.rhs_naive, 0.5, y),
-            "jac_us": _per_call_us(ode.jac, 0.5, y, k=200)}
+    T = ode.tension(grid[: len(Y)], Y)
+    return {
+        "method": name,
+        "status": status,
+        "t_reached": float(t),
+        "wall_s": time.perf_counter() - tic,
+        "integration_s": wall,
+        "steps": steps,
+        **counts,
+        "tension": T,
+        "rhs_us": _per_call_us(ode.rhs, 0.5, y),
+        "rhs_naive_us": _per_call_us(ode.rhs_naive, 0.5, y),
+        "jac_us": _per_call_us(ode.jac, 0.5, y, k=200),
+    }
 
 
 def run_fast(model: Model, sc: Scenario, repeat: int, label: str = "cableswing") -> dict:
     """``simulate`` with the model loaded and its compiled library warmed by a short run first."""
-    short = apply_overrides(sc, ["t_end=0.05"])
-    simulate(short, model=model)
+    short = sc.replace(t_end=0.05)
+    pipeline.simulate(short, model=model)
     walls, ds = [], None
     for _ in range(repeat):
         tic = time.perf_counter()
-        ds = simulate(sc, model=model)
+        ds = pipeline.simulate(sc, model=model)
         walls.append(time.perf_counter() - tic)
         if walls[-1] > 5.0:
             break  # long runs once
     stats = json.loads(ds.attrs["solver_stats"])
-    return {"method": label, "status": "done", "t_reached": sc.t_end, "wall_s": min(walls), "walls_s": walls,
-            "integration_s": float(ds.attrs["solve_wall_s"]), "steps": int(ds.attrs["n_steps"]),
-            "nfev": stats.get("nfevals"), "nlu": stats.get("nlinsetups"), "scheme": stats.get("scheme"),
-            "tension": ds.tension.values, "energy_balance": json.loads(ds.attrs["energy_balance"])}
+    return {
+        "method": label,
+        "status": "done",
+        "t_reached": sc.t_end,
+        "wall_s": min(walls),
+        "walls_s": walls,
+        "integration_s": float(ds.attrs["solve_wall_s"]),
+        "steps": int(ds.attrs["n_steps"]),
+        "nfev": stats.get("nfevals"),
+        "nlu": stats.get("nlinsetups"),
+        "scheme": stats.get("scheme"),
+        "tension": ds.tension.values,
+        "energy_balance": json.loads(ds.attrs["energy_balance"]),
+    }
 
 
 def _cvodes_profile(model: Model, p, act, actuation, sc: Scenario, tr) -> dict:
-    """The integration again, chunk by chunk as solve._run_segments does, with CVODES's timers on."""
-    opts = solver_options(sc)
-    scheme = solve.ode_scheme(model, p, opts.scheme)
+    """The integration again, chunk by chunk as integration_loop.run_chunks does, with CVODES's timers on."""
+    opts = sc.solver
+    scheme = ode_scheme(model, p, opts.scheme)
     tic = time.perf_counter()
-    dae = solve._ode_problem(model, act, opts.compiled)
-    _, segs = solve._segments(sc.t_end, opts.dt, actuation.breakpoints(sc.t_end))
+    dae = ode_problem(model, act, opts.compiled)
+    _, segs = output_segments(sc.t_end, opts.dt, actuation.breakpoints(sc.t_end))
     integrators = {}
     for _, tout in segs:
         if tuple(tout) not in integrators:
-            o = dict(solve._integrator_opts(opts, "cvodes", scheme), record_time=True)
+            o = dict(integrator_options(opts, "cvodes", scheme), record_time=True)
             integrators[tuple(tout)] = ca.integrator("chunk", "cvodes", dae, 0.0, list(tout), o)
     build = time.perf_counter() - tic
     ind = reduced.independent(model)
     x = np.concatenate([tr.q[0, ind], tr.qd[0, ind], np.zeros(2)])
-    keys = ("t_wall_total", "t_proc_total", "t_wall_daeF", "t_wall_jacF", "n_call_daeF", "n_call_jacF",
-            "nsteps", "nlinsetups", "nniters", "netfails")
+    keys = (
+        "t_wall_total",
+        "t_proc_total",
+        "t_wall_daeF",
+        "t_wall_jacF",
+        "n_call_daeF",
+        "n_call_jacF",
+        "nsteps",
+        "nlinsetups",
+        "nniters",
+        "netfails",
+    )
     acc = dict.fromkeys(keys, 0.0)
     for t0, tout in segs:
         F = integrators[tuple(tout)]
@@ -354,12 +414,23 @@ def _cvodes_profile(model: Model, p, act, actuation, sc: Scenario, tr) -> dict:
             acc[k] += float(st.get(k, 0.0))
     total = acc["t_wall_total"]
     f_s, j_s = acc["t_wall_daeF"], acc["t_wall_jacF"]
-    return {"scheme": scheme, "build_integrators_s": build, "cvodes_wall_s": total, "cvodes_cpu_s": acc["t_proc_total"],
-            "rhs_s": f_s, "jac_s": j_s, "solver_internal_s": total - f_s - j_s,
-            "rhs_calls": int(acc["n_call_daeF"]), "jac_calls": int(acc["n_call_jacF"]),
-            "rhs_us": 1e6 * f_s / max(acc["n_call_daeF"], 1), "jac_us": 1e6 * j_s / max(acc["n_call_jacF"], 1),
-            "steps": int(acc["nsteps"]), "lu_factorisations": int(acc["nlinsetups"]),
-            "newton_iterations": int(acc["nniters"]), "error_test_failures": int(acc["netfails"])}
+    return {
+        "scheme": scheme,
+        "build_integrators_s": build,
+        "cvodes_wall_s": total,
+        "cvodes_cpu_s": acc["t_proc_total"],
+        "rhs_s": f_s,
+        "jac_s": j_s,
+        "solver_internal_s": total - f_s - j_s,
+        "rhs_calls": int(acc["n_call_daeF"]),
+        "jac_calls": int(acc["n_call_jacF"]),
+        "rhs_us": 1e6 * f_s / max(acc["n_call_daeF"], 1),
+        "jac_us": 1e6 * j_s / max(acc["n_call_jacF"], 1),
+        "steps": int(acc["nsteps"]),
+        "lu_factorisations": int(acc["nlinsetups"]),
+        "newton_iterations": int(acc["nniters"]),
+        "error_test_failures": int(acc["netfails"]),
+    }
 
 
 def profile_fast(model: Model, sc: Scenario) -> dict:
@@ -372,20 +443,16 @@ def profile_fast(model: Model, sc: Scenario) -> dict:
         phases[name] = now - tic
         tic = now
 
-    p = sc.parameter_values(model.p_names)
-    actuation = sc.actuation()
-    act = actuation.function()
-    grid = np.arange(0.0, sc.t_end + 0.5 * sc.solver["dt"], sc.solver["dt"])
-    check_sheaves_stay_on_cable(sc, np.asarray(act.map(len(grid))(grid)[0]).T)
+    sim = Simulation(sc, model)
+    s = sim.setup
+    p, actuation, act = s.p, s.actuation, s.act
     lap("setup (parameters, actuation, checks)")
-    st, qd0 = initial_state(model, p, act, sc.solver["start"])
+    _ = sim.start
     lap("statics and initial velocities")
-    tr = solve.integrate(model, p, act, actuation.breakpoints(sc.t_end), sc.t_end, st.q, qd0, solver_options(sc))
+    tr = sim.integrate()
     lap("integrate")
-    ds = build_dataset(model, p, act, tr, {"case": sc.name})
-    lap("build_dataset (derived outputs, xarray)")
-    energy_balance(ds)
-    lap("energy_balance")
+    sim.outputs(tr)
+    lap("outputs (derived quantities, xarray, energy balance)")
     cv = _cvodes_profile(model, p, act, actuation, sc, tr)
     ind = reduced.independent(model)
     X = np.column_stack([tr.q[:, ind], tr.qd[:, ind], tr.work * reduced.WORK_SCALE]).T
@@ -396,12 +463,19 @@ def profile_fast(model: Model, sc: Scenario) -> dict:
     post(X, l, v, a, ca.repmat(ca.DM(p), 1, K))
     outputs_s = time.perf_counter() - tic
     integrate_s = phases["integrate"]
-    inside = {"CVODES (integrator calls)": tr.wall_s,
-              "integrator construction": cv["build_integrators_s"],
-              "states -> tensions (reduced_outputs over the grid)": outputs_s}
+    inside = {
+        "CVODES (integrator calls)": tr.wall_s,
+        "integrator construction": cv["build_integrators_s"],
+        "states -> tensions (reduced_outputs over the grid)": outputs_s,
+    }
     inside["rest of integrate (Python glue)"] = integrate_s - sum(inside.values())
-    return {"phases_s": phases, "total_s": sum(phases.values()), "integrate_s": integrate_s, "inside_integrate_s": inside,
-            "cvodes": cv}
+    return {
+        "phases_s": phases,
+        "total_s": sum(phases.values()),
+        "integrate_s": integrate_s,
+        "inside_integrate_s": inside,
+        "cvodes": cv,
+    }
 
 
 def _compare(fast_T: np.ndarray, T: np.ndarray) -> float:
@@ -417,17 +491,20 @@ def case1(args) -> dict:
     out = {"t_end": t_end, "budget_s": budget, "runs": {}}
     for eta in (1e-4, 0.0):
         sc = swing(10, "paper", eta, t_end)
-        say(f"\n[case 1] paper-swing n=10 paper, eta={eta:g} s, rtol 1e-6, atol {sc.solver['atol']:g}, t_end {t_end:g} s")
+        say(f"\n[case 1] paper-swing n=10 paper, eta={eta:g} s, rtol 1e-6, atol {sc.solver.atol:g}, t_end {t_end:g} s")
         fast = run_fast(model, sc, args.repeat)
         say(f"  cableswing: {fmt_s(fast['wall_s'])} s ({fast['steps']} steps, {fast['scheme']})")
-        ref = run_fast(model, apply_overrides(sc, REFERENCE), 1, "reference")
-        runs = [fast, run_fast(model, apply_overrides(sc, TIGHT), args.repeat, "cableswing-tight"), ref]
+        ref = run_fast(model, sc.replace(**REFERENCE), 1, "reference")
+        runs = [fast, run_fast(model, sc.replace(**TIGHT), args.repeat, "cableswing-tight"), ref]
         say(f"  tight and reference runs: {fmt_s(runs[1]['wall_s'])} s, {fmt_s(ref['wall_s'])} s")
         for name in args.baselines:
             say(f"  {LABELS[name]} (budget {budget:g} s) ...")
             b = run_baseline(model, sc, name, budget)
             runs.append(b)
-            say(f"  {LABELS[name]}: {fmt_s(b['wall_s'])} s, {b['status']}, t = {b['t_reached']:.4g} s, {b['steps']} steps")
+            say(
+                f"  {LABELS[name]}: {fmt_s(b['wall_s'])} s, {b['status']}, t = {b['t_reached']:.4g} s, "
+                f"{b['steps']} steps"
+            )
         for r in runs:
             r["ratio"] = r["wall_s"] / fast["wall_s"]
             r["ratio_is_lower_bound"] = r["status"] == "budget"
@@ -439,16 +516,22 @@ def case1(args) -> dict:
             r.update(ranges_of(r["tension"]))
         say("  profile of the fast run ...")
         prof = profile_fast(model, sc)
-        out["runs"][f"{eta:g}"] = {"results": [{k: v for k, v in r.items() if k != "tension"} for r in runs],
-                                   "profile": prof}
+        out["runs"][f"{eta:g}"] = {
+            "results": [{k: v for k, v in r.items() if k != "tension"} for r in runs],
+            "profile": prof,
+        }
     return out
 
 
 def print_case1(res: dict) -> None:
-    say(f"\n== case 1: paper-swing, n = 10, paper basis, rtol 1e-6, atol 1e-9, t_end = {res['t_end']:g} s, "
-        f"baseline budget {res['budget_s']:g} s ==")
-    say(f"{'eta [s]':>7} {'method':24} {'wall [s]':>9} {'ratio':>9} {'steps':>8} {'RHS evals':>10} {'LU':>6}"
-        f" {'error [N]':>10}  status")
+    say(
+        f"\n== case 1: paper-swing, n = 10, paper basis, rtol 1e-6, atol 1e-9, t_end = {res['t_end']:g} s, "
+        f"baseline budget {res['budget_s']:g} s =="
+    )
+    say(
+        f"{'eta [s]':>7} {'method':24} {'wall [s]':>9} {'ratio':>9} {'steps':>8} {'RHS evals':>10} {'LU':>6}"
+        f" {'error [N]':>10}  status"
+    )
     for eta, block in res["runs"].items():
         for r in block["results"]:
             name = f"cableswing ({r.get('scheme')})" if r["method"] == "cableswing" else LABELS[r["method"]]
@@ -456,17 +539,23 @@ def print_case1(res: dict) -> None:
             status = r["status"] if r["status"] != "budget" else f"> budget (reached t = {r['t_reached']:.4g} s)"
             if "ratio_extrapolated" in r:
                 status += f", ~{r['ratio_extrapolated']:.3g}x extrapolated"
-            say(f"{eta:>7} {name:24} {fmt_s(r['wall_s']):>9} {ratio:>9} {r['steps']:>8} {r.get('nfev') or 0:>10} "
-                f"{r.get('nlu') or 0:>6} {r['error_N']:>10.3g}  {status}")
+            say(
+                f"{eta:>7} {name:24} {fmt_s(r['wall_s']):>9} {ratio:>9} {r['steps']:>8} {r.get('nfev') or 0:>10} "
+                f"{r.get('nlu') or 0:>6} {r['error_N']:>10.3g}  {status}"
+            )
         say(f"{'':>7} tension range per cable [N] (min .. max):")
         for r in block["results"]:
             rng = "  ".join(f"{lo:.1f}..{hi:.1f}" for lo, hi in zip(r["min_N"], r["max_N"]))
             say(f"{'':>9}{r['method']:>16}: {rng}" + ("  (partial)" if r["status"] != "done" else ""))
         rk = block["results"][-1]
-        say(f"{'':>9}per call from Python: baseline RHS {rk['rhs_us']:.0f} us (buffer interface; "
-            f"{rk['rhs_naive_us']:.0f} us with DM conversions), baseline exact Jacobian {rk['jac_us']:.0f} us")
-    say("  ratio: wall / wall of cableswing at rtol 1e-6; error: max over the history and the cables of |T - T_ref|, "
-        "T_ref the reference run (rtol 1e-10, atol 1e-13; a partial run over its part); tight: rtol 1e-8, atol 1e-12")
+        say(
+            f"{'':>9}per call from Python: baseline RHS {rk['rhs_us']:.0f} us (buffer interface; "
+            f"{rk['rhs_naive_us']:.0f} us with DM conversions), baseline exact Jacobian {rk['jac_us']:.0f} us"
+        )
+    say(
+        "  ratio: wall / wall of cableswing at rtol 1e-6; error: max over the history and the cables of |T - T_ref|, "
+        "T_ref the reference run (rtol 1e-10, atol 1e-13; a partial run over its part); tight: rtol 1e-8, atol 1e-12"
+    )
     for eta, block in res["runs"].items():
         pr = block["profile"]
         cv = pr["cvodes"]
@@ -476,23 +565,47 @@ def print_case1(res: dict) -> None:
         say("  of which in integrate:")
         for name, s in pr["inside_integrate_s"].items():
             say(f"    {name:46} {s:8.3f} s")
-        say(f"  CVODES timers (record_time; {cv['scheme']}): total {cv['cvodes_wall_s']:.3f} s wall, "
-            f"{cv['cvodes_cpu_s']:.3f} s CPU")
-        say(f"    right-hand side (compiled)   {cv['rhs_s']:8.3f} s  {cv['rhs_calls']:>8} calls  {cv['rhs_us']:6.1f} us/call")
-        say(f"    Jacobian (compiled, exact)   {cv['jac_s']:8.3f} s  {cv['jac_calls']:>8} calls  {cv['jac_us']:6.1f} us/call")
-        say(f"    CVODES itself (LU, solves, steps) {cv['solver_internal_s']:6.3f} s  ({cv['steps']} steps, "
+        say(
+            f"  CVODES timers (record_time; {cv['scheme']}): total {cv['cvodes_wall_s']:.3f} s wall, "
+            f"{cv['cvodes_cpu_s']:.3f} s CPU"
+        )
+        say(
+            f"    right-hand side (compiled)   {cv['rhs_s']:8.3f} s  {cv['rhs_calls']:>8} calls  "
+            f"{cv['rhs_us']:6.1f} us/call"
+        )
+        say(
+            f"    Jacobian (compiled, exact)   {cv['jac_s']:8.3f} s  {cv['jac_calls']:>8} calls  "
+            f"{cv['jac_us']:6.1f} us/call"
+        )
+        say(
+            f"    CVODES itself (LU, solves, steps) {cv['solver_internal_s']:6.3f} s  ({cv['steps']} steps, "
             f"{cv['lu_factorisations']} LU, {cv['newton_iterations']} Newton iterations, "
-            f"{cv['error_test_failures']} error-test failures)")
+            f"{cv['error_test_failures']} error-test failures)"
+        )
 
 
 # ---------------------------------------------------------------------------
 # case 2: scaling with n
 # ---------------------------------------------------------------------------
 
+
 def _generate(ns, bases, out: Path) -> dict:
     """modeling.generate --out (one process, --jobs 1); returns the seconds it printed per model."""
-    cmd = [sys.executable, "-m", "cableswing.modeling.generate", "--n", ",".join(map(str, ns)), "--basis",
-           ",".join(bases), "--constraint", "linear", "--jobs", "1", "--out", str(out)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "cableswing.modeling.generate",
+        "--n",
+        ",".join(map(str, ns)),
+        "--basis",
+        ",".join(bases),
+        "--constraint",
+        "linear",
+        "--jobs",
+        "1",
+        "--out",
+        str(out),
+    ]
     tic = time.perf_counter()
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
@@ -506,11 +619,11 @@ def _cached_model(n: int, basis: str) -> tuple[Model, Path | None, float | None]
     (model, the folder it came from if not generated/, seconds it took to generate it now)."""
     try:
         return load_model(n=n, basis=basis), None, None
-    except (FileNotFoundError, StaleModelError):
+    except (FileNotFoundError, CorruptModelError):
         pass
     try:
         return load_model(n=n, basis=basis, root=MODEL_CACHE), MODEL_CACHE, None
-    except (FileNotFoundError, StaleModelError):
+    except (FileNotFoundError, CorruptModelError):
         say(f"  generating n={n} {basis} into {MODEL_CACHE} (once) ...")
         gen = _generate([n], [basis], MODEL_CACHE)
         return load_model(n=n, basis=basis, root=MODEL_CACHE), MODEL_CACHE, gen["process_s"]
@@ -533,8 +646,9 @@ def child_fast(a: dict) -> dict:
 def first_compile(n: int, basis: str, root: Path | None) -> dict:
     """First-time prepare (SX, C code generation, C compiler) in a fresh process with an empty library cache."""
     with tempfile.TemporaryDirectory(prefix="cableswing-cc-") as tmp:
-        r = run_child("prepare", {"n": n, "basis": basis, "root": str(root) if root else None},
-                      {"CABLESWING_CACHE": tmp})
+        r = run_child(
+            "prepare", {"n": n, "basis": basis, "root": str(root) if root else None}, {"CABLESWING_CACHE": tmp}
+        )
     size = re.search(r"\((\d+) kB of C\)", r.pop("stderr", ""))
     r["c_source_kB"] = int(size.group(1)) if size else None
     return r
@@ -555,17 +669,34 @@ def case2(args) -> dict:
             fast = run_fast(model, swing(n, basis, 1e-4, t_end), repeat)
             blas1 = {}
             if args.blas_variant:
-                blas1 = run_child("fast", {"n": n, "basis": basis, "t_end": t_end, "repeat": repeat,
-                                           "root": str(root) if root else None}, BLAS1)
+                blas1 = run_child(
+                    "fast",
+                    {"n": n, "basis": basis, "t_end": t_end, "repeat": repeat, "root": str(root) if root else None},
+                    BLAS1,
+                )
             nr = len(reduced.independent(model))
-            rows.append({"n": n, "basis": basis, "states": 2 * nr + 2, "wall_s": fast["wall_s"], "steps": fast["steps"],
-                         "integration_s": fast["integration_s"], "us_per_step": 1e6 * fast["integration_s"] / fast["steps"],
-                         "wall_blas1_s": blas1.get("wall_s"), "steps_blas1": blas1.get("steps"),
-                         "prepare_s": prep, "first_prepare_s": fresh.get("prepare_s"),
-                         "c_source_kB": fresh.get("c_source_kB"), "generated_s": gen_s})
-            say(f"  [case 2] n={n:2d} {basis:8}: {fmt_s(fast['wall_s'])} s, {fast['steps']} steps, prepare {prep:.1f} s"
+            rows.append(
+                {
+                    "n": n,
+                    "basis": basis,
+                    "states": 2 * nr + 2,
+                    "wall_s": fast["wall_s"],
+                    "steps": fast["steps"],
+                    "integration_s": fast["integration_s"],
+                    "us_per_step": 1e6 * fast["integration_s"] / fast["steps"],
+                    "wall_blas1_s": blas1.get("wall_s"),
+                    "steps_blas1": blas1.get("steps"),
+                    "prepare_s": prep,
+                    "first_prepare_s": fresh.get("prepare_s"),
+                    "c_source_kB": fresh.get("c_source_kB"),
+                    "generated_s": gen_s,
+                }
+            )
+            say(
+                f"  [case 2] n={n:2d} {basis:8}: {fmt_s(fast['wall_s'])} s, {fast['steps']} steps, prepare {prep:.1f} s"
                 + (f", {fmt_s(blas1['wall_s'])} s with 1 BLAS thread" if blas1 else "")
-                + (f", first time {fresh['prepare_s']:.1f} s" if fresh else ""))
+                + (f", first time {fresh['prepare_s']:.1f} s" if fresh else "")
+            )
     slopes = {}
     for basis in ("paper", "enriched"):
         r = [x for x in rows if x["basis"] == basis and x["n"] >= 4] or [x for x in rows if x["basis"] == basis]
@@ -579,30 +710,39 @@ def case2(args) -> dict:
 
 def print_case2(res: dict) -> None:
     say(f"\n== case 2: scaling with n (paper-swing, eta = {res['eta']:g} s, rtol 1e-6, t_end = {res['t_end']:g} s) ==")
-    say(f"{'basis':9} {'n':>3} {'states':>6} {'wall [s]':>9} {'steps':>7} {'us/step':>8} {'1 BLAS thread':>14} "
-        f"{'prepare [s]':>12} {'first time [s]':>15} {'C [kB]':>7}")
+    say(
+        f"{'basis':9} {'n':>3} {'states':>6} {'wall [s]':>9} {'steps':>7} {'us/step':>8} {'1 BLAS thread':>14} "
+        f"{'prepare [s]':>12} {'first time [s]':>15} {'C [kB]':>7}"
+    )
     for r in res["rows"]:
         first = "-" if r["first_prepare_s"] is None else f"{r['first_prepare_s']:.1f}"
         note = f"  (model generated now in {r['generated_s']:.0f} s)" if r["generated_s"] else ""
         b1 = "-" if r["wall_blas1_s"] is None else fmt_s(r["wall_blas1_s"])
-        say(f"{r['basis']:9} {r['n']:>3} {r['states']:>6} {fmt_s(r['wall_s']):>9} {r['steps']:>7} "
-            f"{r['us_per_step']:>8.1f} {b1:>14} {r['prepare_s']:>12.2f} {first:>15} {r['c_source_kB'] or '-':>7}{note}")
-    say("  prepare: building the reduced functions and loading the cached C library, as every new process does;"
+        say(
+            f"{r['basis']:9} {r['n']:>3} {r['states']:>6} {fmt_s(r['wall_s']):>9} {r['steps']:>7} "
+            f"{r['us_per_step']:>8.1f} {b1:>14} {r['prepare_s']:>12.2f} {first:>15} {r['c_source_kB'] or '-':>7}{note}"
+        )
+    say(
+        "  prepare: building the reduced functions and loading the cached C library, as every new process does;"
         " first time: the same with an empty library cache (C generated and compiled), in a fresh process;"
-        " 1 BLAS thread: wall [s] of the same run in a fresh process with OPENBLAS_NUM_THREADS=1")
+        " 1 BLAS thread: wall [s] of the same run in a fresh process with OPENBLAS_NUM_THREADS=1"
+    )
     for basis, s in res["loglog_slopes_n>=4"].items():
         b1 = f"; with 1 BLAS thread ~ n^{s['wall_blas1_s']:.2f}" if "wall_blas1_s" in s else ""
-        say(f"  {basis}: cost ~ n^{s['wall_s']:.2f} (steps ~ n^{s['steps']:.2f}, time per step ~ n^{s['us_per_step']:.2f})"
-            + b1)
+        say(
+            f"  {basis}: cost ~ n^{s['wall_s']:.2f} (steps ~ n^{s['steps']:.2f}, "
+            f"time per step ~ n^{s['us_per_step']:.2f})" + b1
+        )
 
 
 # ---------------------------------------------------------------------------
 # case 3: model generation
 # ---------------------------------------------------------------------------
 
+
 def case3(args) -> dict:
     rows = []
-    for n in ([4] if args.quick else [4, 10, 16]):
+    for n in [4] if args.quick else [4, 10, 16]:
         with tempfile.TemporaryDirectory(prefix="cableswing-gen-") as tmp:
             gen = _generate([n], ["paper"], Path(tmp))
         model_s = next(iter(gen["models_s"].values()), float("nan"))
@@ -622,36 +762,47 @@ def print_case3(res: dict) -> None:
 # cases 4 and 5: batch throughput, memory (in fresh processes)
 # ---------------------------------------------------------------------------
 
+
 def child_batch(a: dict) -> dict:
     """A batch of runs through the study machinery (study.SimulationEvaluator and its process pool)."""
-    from cableswing.runtime import study
-    from cableswing.runtime.outputs import expand_outputs
-    from cableswing.runtime.ranges import parse_ranges
+    from cableswing.analysis import global_sensitivity as study
+    from cableswing.analysis.outputs import expand_outputs
+    from cableswing.config.ranges import parse_ranges
+
     sc = swing(10, "paper", 1e-4, a["t_end"])
     params = tuple(parse_ranges({k: {"relative": 0.1} for k in ("E", "m_c", "L")}, sc))
     rng = np.random.default_rng(a["seed"])
     X = np.array([[rng.uniform(q.low, q.high) for q in params] for _ in range(a["runs"])])
-    evaluate = study.SimulationEvaluator(sc, params, tuple(expand_outputs(["peak_tension"], sc.m, sc.t_end)))
+    evaluate = study.SimulationEvaluator(sc, params, tuple(expand_outputs(["peak_tension"], sc.model.m, sc.t_end)))
     rows = np.arange(a["runs"])
     tic = time.perf_counter()
     with ChildMemory() as mem:
-        if a["workers"] == 1:
-            batches = study._serial(evaluate, X, [rows[i:i + 1] for i in rows])
-        else:
-            batches = study._pool(evaluate, X, study._batches(rows, a["workers"]), a["workers"])
+        batches = study.evaluate_rows(evaluate, X, rows, a["workers"], None)
         done = [r for batch in batches for r in batch]
     wall = time.perf_counter() - tic
     walls = [r[4] for r in done]
-    return {"workers": a["workers"], "runs": len(done), "failed": sum(r[2] != study.OK for r in done), "wall_s": wall,
-            "runs_per_s": len(done) / wall, "run_wall_median_s": float(np.median(walls)),
-            "rss_self_mb": peak_rss_mb(), "rss_workers_mb": sorted(mem.peaks.values(), reverse=True),
-            "rss_total_sampled_mb": mem.total, "loadavg_end": os.getloadavg()}
+    return {
+        "workers": a["workers"],
+        "runs": len(done),
+        "failed": sum(r[2] != study.OK for r in done),
+        "wall_s": wall,
+        "runs_per_s": len(done) / wall,
+        "run_wall_median_s": float(np.median(walls)),
+        "rss_self_mb": peak_rss_mb(),
+        "rss_workers_mb": sorted(mem.peaks.values(), reverse=True),
+        "rss_total_sampled_mb": mem.total,
+        "loadavg_end": os.getloadavg(),
+    }
 
 
 def child_single(a: dict) -> dict:
     rss_imports = peak_rss_mb()
-    ds = simulate(swing(10, "paper", 1e-4, a["t_end"]))
-    return {"rss_after_imports_mb": rss_imports, "rss_mb": peak_rss_mb(), "solve_wall_s": float(ds.attrs["solve_wall_s"])}
+    ds = pipeline.simulate(swing(10, "paper", 1e-4, a["t_end"]))
+    return {
+        "rss_after_imports_mb": rss_imports,
+        "rss_mb": peak_rss_mb(),
+        "solve_wall_s": float(ds.attrs["solve_wall_s"]),
+    }
 
 
 def case4(args) -> dict:
@@ -674,14 +825,20 @@ def case4(args) -> dict:
 
 
 def print_case4(res: dict) -> None:
-    say(f"\n== case 4: batch of {res['runs']} parameter sets (E, m_c, L uniform +-10 %, seed {res['seed']}; "
-        f"paper-swing n=10 eta=1e-4, t_end = {res['t_end']:g} s; study.SimulationEvaluator) ==")
+    say(
+        f"\n== case 4: batch of {res['runs']} parameter sets (E, m_c, L uniform +-10 %, seed {res['seed']}; "
+        f"paper-swing n=10 eta=1e-4, t_end = {res['t_end']:g} s; study.SimulationEvaluator) =="
+    )
     say(f"{'workers':>7} {'environment':40} {'wall [s]':>9} {'runs/s':>8} {'median run [s]':>15} {'efficiency':>11}")
     for r in res["rows"]:
-        say(f"{r['workers']:>7} {r['env']:40} {fmt_s(r['wall_s']):>9} {r['runs_per_s']:>8.3f} "
-            f"{r['run_wall_median_s']:>15.3f} {100 * r['efficiency']:>10.0f}%")
-    say("  efficiency = (rate_w / rate_1) / w, against the 1-worker run in the default environment; "
-        "1 worker runs in the process itself, 2 in a spawned pool (startup included)")
+        say(
+            f"{r['workers']:>7} {r['env']:40} {fmt_s(r['wall_s']):>9} {r['runs_per_s']:>8.3f} "
+            f"{r['run_wall_median_s']:>15.3f} {100 * r['efficiency']:>10.0f}%"
+        )
+    say(
+        "  efficiency = (rate_w / rate_1) / w, against the 1-worker run in the default environment; "
+        "1 worker runs in the process itself, 2 in a spawned pool (startup included)"
+    )
 
 
 def case5(args, batch: dict | None) -> dict:
@@ -700,16 +857,21 @@ def case5(args, batch: dict | None) -> dict:
 def print_case5(res: dict) -> None:
     s, b = res["single"], res["batch"]
     say(f"\n== case 5: peak memory (max RSS; t_end = {res['t_end']:g} s) ==")
-    say(f"  one simulation (fresh process): {s['rss_mb']:.0f} MB ({s['rss_after_imports_mb']:.0f} MB after the imports)")
+    say(
+        f"  one simulation (fresh process): {s['rss_mb']:.0f} MB ({s['rss_after_imports_mb']:.0f} MB after the imports)"
+    )
     workers = ", ".join(f"{x:.0f}" for x in b["rss_workers_mb"])
-    say(f"  batch of {b['runs']} on {b['workers']} workers: parent {b['rss_self_mb']:.0f} MB, child processes "
-        f"{workers} MB (peaks); together {b['rss_total_sampled_mb']:.0f} MB at most (sampled every 0.2 s)")
+    say(
+        f"  batch of {b['runs']} on {b['workers']} workers: parent {b['rss_self_mb']:.0f} MB, child processes "
+        f"{workers} MB (peaks); together {b['rss_total_sampled_mb']:.0f} MB at most (sampled every 0.2 s)"
+    )
     say("  (peak RSS = VmHWM from /proc; getrusage's ru_maxrss would include the parent's size at fork)")
 
 
 # ---------------------------------------------------------------------------
 # targets and main
 # ---------------------------------------------------------------------------
+
 
 def headline(results: dict) -> dict:
     """The values the targets are about, where the selected cases measured them."""
@@ -754,8 +916,10 @@ def print_targets(results: dict) -> None:
         else:
             miss = f" ({v / limit:.2g} of the limit)" if not met and not lower else ""
         say(f"{label:48} {op + ' ' + format(limit, 'g'):>8} {('> ' if lower else '') + shown:>10}  {verdict}{miss}")
-    say("no target; speed-up over the baselines at eta = 0, and over each baseline of the runtime at rtol 1e-8, "
-        "atol 1e-12 (tight: about the baselines' accuracy at rtol 1e-6, see case 1's error column):")
+    say(
+        "no target; speed-up over the baselines at eta = 0, and over each baseline of the runtime at rtol 1e-8, "
+        "atol 1e-12 (tight: about the baselines' accuracy at rtol 1e-6, see case 1's error column):"
+    )
     for key in sorted(k for k in vals if (k.startswith("ratio") and k.endswith("eta0")) or k.startswith("tight")):
         v, lower = vals[key]
         shown = "failed" if v is None else ("> " if lower else "") + f"{v:.3g}"
@@ -786,17 +950,37 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--quick", action="store_true", help="smoke run: short t_end, few n, small batch, budget <= 60 s")
     ap.add_argument("--budget", type=float, default=900.0, help="wall-time budget of each baseline run [s]")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each fast simulation (the best counts)")
-    ap.add_argument("--ns", default=None, type=lambda s: [int(x) for x in s.split(",")],
-                    help="n for case 2 (default 2,4,8,12,16,24; 2,4 with --quick)")
+    ap.add_argument(
+        "--ns",
+        default=None,
+        type=lambda s: [int(x) for x in s.split(",")],
+        help="n for case 2 (default 2,4,8,12,16,24; 2,4 with --quick)",
+    )
     ap.add_argument("--batch", type=int, default=256, help="parameter sets in case 4")
-    ap.add_argument("--baselines", default=",".join(BASELINES), type=_baselines,
-                    help=f"case 1's baselines, of {', '.join(BASELINES)} (default: all)")
-    ap.add_argument("--no-compile", dest="compile", action="store_false",
-                    help="case 2: skip the first-time compile of each model (into an empty cache)")
-    ap.add_argument("--no-blas-variant", dest="blas_variant", action="store_false",
-                    help="cases 2 and 4: skip the runs with OPENBLAS_NUM_THREADS=1")
-    ap.add_argument("--out", type=Path, default=None,
-                    help="JSON results (default results/bench.json, results/bench-quick.json with --quick)")
+    ap.add_argument(
+        "--baselines",
+        default=",".join(BASELINES),
+        type=_baselines,
+        help=f"case 1's baselines, of {', '.join(BASELINES)} (default: all)",
+    )
+    ap.add_argument(
+        "--no-compile",
+        dest="compile",
+        action="store_false",
+        help="case 2: skip the first-time compile of each model (into an empty cache)",
+    )
+    ap.add_argument(
+        "--no-blas-variant",
+        dest="blas_variant",
+        action="store_false",
+        help="cases 2 and 4: skip the runs with OPENBLAS_NUM_THREADS=1",
+    )
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="JSON results (default results/bench.json, results/bench-quick.json with --quick)",
+    )
     ap.add_argument("--child", nargs=2, metavar=("TASK", "JSON"), help=argparse.SUPPRESS)
     return ap.parse_args(argv)
 
@@ -811,8 +995,10 @@ def main(argv=None) -> int:
     cases = sorted({int(c) for c in args.cases.split(",")})
     out = args.out or ROOT / "results" / ("bench-quick.json" if args.quick else "bench.json")
     results = {"machine": machine(), "quick": args.quick, "args": {k: v for k, v in vars(args).items() if k != "child"}}
-    say(f"cableswing benchmarks, cases {cases}{' (quick)' if args.quick else ''}: {results['machine']['cpu']}, "
-        f"{results['machine']['cores']} cores, load {results['machine']['loadavg_start'][0]:.2f}")
+    say(
+        f"cableswing benchmarks, cases {cases}{' (quick)' if args.quick else ''}: {results['machine']['cpu']}, "
+        f"{results['machine']['cores']} cores, load {results['machine']['loadavg_start'][0]:.2f}"
+    )
     printers = {1: print_case1, 2: print_case2, 3: print_case3, 4: print_case4, 5: print_case5}
     tic = time.perf_counter()
     for c in cases:

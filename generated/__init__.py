@@ -4,29 +4,26 @@ Each model lives in its own folder ``<name>/`` (for example
 ``m4s3-paper-n10-linear``: 4 cables with 3 sheaves each, paper basis,
 10 modes, linear constraints) with a ``manifest.json``, one gzip-compressed
 serialized CasADi function per job and the gzip-compressed C source.
-``cableswing.modeling`` writes them (``make model``); ``cableswing.runtime``
-reads them and never needs SymPy.
+``cableswing.modeling`` writes them (``make model``); the runtime
+(``cableswing``) reads them and never needs SymPy.
 """
 from __future__ import annotations
 
 import hashlib
 from pathlib import Path
 
-FORMAT_VERSION = 1
+#: 2: parameters carry their "quantity"; every file's SHA-256 is in the manifest, the manifest's in MANIFEST_DIGEST
+FORMAT_VERSION = 2
 GENERATED_DIR = Path(__file__).resolve().parent
-MODELING_DIR = GENERATED_DIR.parent / "modeling"
-REGENERATE_HINT = "run `make model` (or `python -m cableswing.modeling.generate --help` for other models)"
+MANIFEST = "manifest.json"
+#: holds the SHA-256 of manifest.json, which holds those of the other files: one check covers the folder
+MANIFEST_DIGEST = "manifest.sha256"
+REGENERATE_HINT = "run `make model` (or `.venv/bin/python -m cableswing.modeling.generate --help` for other models)"
 
 
-def source_hash(modeling_dir: Path = MODELING_DIR) -> str | None:
-    """SHA-256 over the modeling sources (file names and bytes, sorted by name); None if they are absent."""
-    files = sorted(Path(modeling_dir).glob("*.py"))
-    if not files:
-        return None
-    h = hashlib.sha256()
-    for f in files:
-        h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
-    return h.hexdigest()
+def file_digest(path: Path) -> str:
+    """SHA-256 of a file's bytes, as hex."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def model_name(n: int, basis: str, constraint: str, sheaves: tuple[int, ...]) -> str:

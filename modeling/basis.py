@@ -2,7 +2,7 @@
 
 A trial function belongs to a *family* with a frequency parameter:
 
-- ``sine``: U_k(xi) = sqrt(2) sin(w_k xi), w_k = (2k - 1) pi / 2 (MODEL.md section 3);
+- ``sine``: U_k(xi) = sqrt(2) sin(w_k xi), w_k = (2k - 1) pi / 2 (docs/model.md section 3);
 - ``linear``: U_0(xi) = xi, the static shape of a bar under an end load.
 
 Every integral the cable energies need is derived by SymPy once per pair of
@@ -24,10 +24,11 @@ Matrix([
 [      1, sqrt(2)],
 [sqrt(2), pi**2/4]])
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
@@ -46,7 +47,7 @@ def _shape(family: str, w: sp.Expr) -> sp.Expr:
     raise ValueError(f"unknown trial-function family {family!r}")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _pair_integral(kind: str, fam_a: str, fam_b: str, same: bool) -> sp.Expr:
     """Closed form of a product integral over [0, 1] with symbolic frequencies a, b."""
     fa = _shape(fam_a, _A)
@@ -56,7 +57,7 @@ def _pair_integral(kind: str, fam_a: str, fam_b: str, same: bool) -> sp.Expr:
     return sp.simplify(sp.integrate(sp.expand(fa * fb), (XI, 0, 1), conds="none"))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _single_integral(fam: str) -> sp.Expr:
     """Closed form of int_{xi_lo}^1 U(xi) dxi with symbolic frequency a."""
     return sp.simplify(sp.integrate(_shape(fam, _A), (XI, _LO, 1), conds="none"))
@@ -84,7 +85,7 @@ class Basis:
     kind : {"paper", "enriched"}
         ``paper``: U_1..U_n. ``enriched``: U_0 = xi followed by U_1..U_n, so
         n + 1 functions. The first function of either basis is the one whose
-        coordinate is eliminated by the cable's constraint (MODEL.md section 6).
+        coordinate is eliminated by the cable's constraint (docs/model.md section 6).
     """
 
     def __init__(self, n: int, kind: str = "paper"):

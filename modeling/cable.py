@@ -1,6 +1,6 @@
 """One straightened cable with assumed axial modes, sliding over fixed sheaves.
 
-MODEL.md sections 2 and 3. The cable's material coordinate xi in [0, 1] runs
+docs/model.md sections 2 and 3. The cable's material coordinate xi in [0, 1] runs
 from the actuator (xi = 0) to the platform joint (xi = 1); the actuator end
 sits at path position l(t), sheave j at the fixed path position s_j, so the
 material touching it is xi_j(t) = (s_j - l) / L. The last sheave is where the
@@ -18,6 +18,7 @@ Examples
 >>> c.end_displacement()
 sqrt(2)*q_1 - sqrt(2)*q_2
 """
+
 from __future__ import annotations
 
 import sympy as sp
@@ -65,8 +66,7 @@ class Cable:
         self.l, self.v, self.a = sp.symbols("l v a", real=True)
         self.g = sp.Symbol("g", positive=True)
         names = [p[0] for p in CABLE_PARAMETERS]
-        (self.rho, self.L, self.E, self.A, self.eta,
-         self.bx, self.by, self.bz) = sp.symbols(names, real=True)
+        (self.rho, self.L, self.E, self.A, self.eta, self.bx, self.by, self.bz) = sp.symbols(names, real=True)
         self.s = sp.symbols(f"sheave_s_1:{n_sheaves + 1}", real=True)
         self.m = sp.symbols(f"sheave_m_1:{n_sheaves + 1}", real=True)
         self.params = [self.rho, self.L, self.E, self.A, self.eta, self.bx, self.by, self.bz, *self.s, *self.m]
@@ -99,8 +99,7 @@ class Cable:
         mu, c = self.basis.mass(), self.basis.load()
         qd, v = self.qd, self.v
         uniform = self.rho * self.L * (v**2 + 2 * v * (c.T * qd)[0] + (qd.T * mu * qd)[0]) / 2
-        sheaves = sum(mj * (v + (self.basis.values(self.contact(j)).T * qd)[0]) ** 2 / 2
-                      for j, mj in enumerate(self.m))
+        sheaves = sum(mj * (v + (self.basis.values(self.contact(j)).T * qd)[0]) ** 2 / 2 for j, mj in enumerate(self.m))
         return uniform + sheaves
 
     def potential_energy(self) -> sp.Expr:

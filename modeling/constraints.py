@@ -1,4 +1,4 @@
-"""Geometric matching conditions between a cable's platform end and its joint (MODEL.md section 5).
+"""Geometric matching conditions between a cable's platform end and its joint (docs/model.md section 5).
 
 g = 0 says the cable's end, at path position l + L + u(1), reaches the joint.
 Both variants are written for one generic cable and the platform.
@@ -12,6 +12,7 @@ Examples
 >>> linear(c, p)
 alpha*joint_y - beta*joint_x + l + sqrt(2)*q_1 + z
 """
+
 from __future__ import annotations
 
 import sympy as sp

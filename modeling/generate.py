@@ -7,6 +7,7 @@ with both bases and both constraint variants, and the two-rope hoist
 
     python -m cableswing.modeling.generate --n 10 --basis paper --constraint exact --sheaves 1,2,3
 """
+
 from __future__ import annotations
 
 import argparse
@@ -45,13 +46,20 @@ def _build(spec: ModelSpec, out: Path) -> tuple[str, float]:
 
 
 def parse_args(argv=None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(prog="python -m cableswing.modeling.generate", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m cableswing.modeling.generate",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     ap.add_argument("--n", type=_int_list, help="modes per cable: list and ranges, e.g. 1-12 or 4,10")
     ap.add_argument("--basis", default=None, help="paper, enriched or both (comma-separated)")
     ap.add_argument("--constraint", default=None, help="linear, exact or both (comma-separated)")
-    ap.add_argument("--sheaves", type=_int_list, default=None,
-                    help="sheaves on each cable, e.g. 3,3,3,3 (the paper's rig) or 1,1 (two-rope hoist)")
+    ap.add_argument(
+        "--sheaves",
+        type=_int_list,
+        default=None,
+        help="sheaves on each cable, e.g. 3,3,3,3 (the paper's rig) or 1,1 (two-rope hoist)",
+    )
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes")
     return ap.parse_args(argv)
@@ -64,8 +72,9 @@ def requested_specs(args: argparse.Namespace) -> list[ModelSpec]:
     bases = (args.basis or "paper").split(",")
     variants = (args.constraint or "linear").split(",")
     sheaves = tuple(args.sheaves or PAPER_RIG)
-    return [ModelSpec(n=n, basis=b, constraint=c, sheaves=sheaves)
-            for b, c, n in itertools.product(bases, variants, ns)]
+    return [
+        ModelSpec(n=n, basis=b, constraint=c, sheaves=sheaves) for b, c, n in itertools.product(bases, variants, ns)
+    ]
 
 
 def main(argv=None) -> int:

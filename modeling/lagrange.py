@@ -20,6 +20,7 @@ Matrix([[m]])
 >>> sp.simplify(eq.forces()[0])
 k*(l - x)
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence

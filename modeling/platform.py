@@ -1,4 +1,4 @@
-"""The rigid platform: 6 DOF, roll-pitch-yaw angles about fixed axes (MODEL.md sections 2 and 4).
+"""The rigid platform: 6 DOF, roll-pitch-yaw angles about fixed axes (docs/model.md sections 2 and 4).
 
 Examples
 --------
@@ -9,6 +9,7 @@ Matrix([
 [0, 1, 0],
 [0, 0, 1]])
 """
+
 from __future__ import annotations
 
 import sympy as sp
@@ -49,14 +50,15 @@ class Platform:
         self.rate = sp.Matrix(sp.symbols([f"{n}_d" for n in POSE], real=True))
         self.x, self.y, self.z, self.alpha, self.beta, self.gamma = self.pose
         self.g = sp.Symbol("g", positive=True)
-        (self.m_c, self.Ixx, self.Iyy, self.Izz,
-         self.Ixy, self.Ixz, self.Iyz) = sp.symbols([p[0] for p in PLATFORM_PARAMETERS], real=True)
+        (self.m_c, self.Ixx, self.Iyy, self.Izz, self.Ixy, self.Ixz, self.Iyz) = sp.symbols(
+            [p[0] for p in PLATFORM_PARAMETERS], real=True
+        )
         self.params = [self.m_c, self.Ixx, self.Iyy, self.Izz, self.Ixy, self.Ixz, self.Iyz]
 
     def inertia(self) -> sp.Matrix:
-        return sp.Matrix([[self.Ixx, self.Ixy, self.Ixz],
-                          [self.Ixy, self.Iyy, self.Iyz],
-                          [self.Ixz, self.Iyz, self.Izz]])
+        return sp.Matrix(
+            [[self.Ixx, self.Ixy, self.Ixz], [self.Ixy, self.Iyy, self.Iyz], [self.Ixz, self.Iyz, self.Izz]]
+        )
 
     def rotation(self) -> sp.Matrix:
         """R = Rx(alpha) Ry(beta) Rz(gamma), the paper's eq. (12)."""
@@ -65,9 +67,9 @@ class Platform:
     def rate_matrix(self) -> sp.Matrix:
         """E(theta) of the paper's eq. (6): body angular velocity = E theta_dot."""
         b, c = self.beta, self.gamma
-        return sp.Matrix([[sp.cos(b) * sp.cos(c), sp.sin(c), 0],
-                          [-sp.cos(b) * sp.sin(c), sp.cos(c), 0],
-                          [sp.sin(b), 0, 1]])
+        return sp.Matrix(
+            [[sp.cos(b) * sp.cos(c), sp.sin(c), 0], [-sp.cos(b) * sp.sin(c), sp.cos(c), 0], [sp.sin(b), 0, 1]]
+        )
 
     def angular_velocity(self) -> sp.Matrix:
         return self.rate_matrix() * self.rate[3:, 0]

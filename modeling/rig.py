@@ -21,6 +21,7 @@ Examples
 >>> Rig(spec).n_q
 10
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -86,16 +87,32 @@ class CableModel:
     p_cable, g, xi) and returns the cable's block of every system quantity.
     """
 
-    OUTPUTS = ("M", "Q", "T", "V", "D", "F", "residual", "G_cable", "G_pose", "rate", "bias",
-               "g_l", "u_end", "u_xi", "tension_xi")
+    OUTPUTS = (
+        "M",
+        "Q",
+        "T",
+        "V",
+        "D",
+        "F",
+        "residual",
+        "G_cable",
+        "G_pose",
+        "rate",
+        "bias",
+        "g_l",
+        "u_end",
+        "u_xi",
+        "tension_xi",
+    )
 
     def __init__(self, basis: Basis, n_sheaves: int, variant: str, platform: Platform):
         self.cable = c = Cable(basis, n_sheaves)
         self.platform = platform
         self.variant = variant
         self.xi = sp.Symbol("xi_at", real=True)
-        self.eqs = LagrangeEquations(c.kinetic_energy(), c.potential_energy(), c.dissipation(),
-                                     c.q, c.qd, [c.l], [c.v], [c.a])
+        self.eqs = LagrangeEquations(
+            c.kinetic_energy(), c.potential_energy(), c.dissipation(), c.q, c.qd, [c.l], [c.v], [c.a]
+        )
 
     def _constraint_terms(self):
         c, pf = self.cable, self.platform
@@ -116,11 +133,21 @@ class CableModel:
         force = self.eqs.prescribed_force(0, c.qdd)
         col = lambda e: sp.Matrix([e])  # noqa: E731
         return {
-            "M": self.eqs.mass_matrix(), "Q": self.eqs.forces(),
-            "T": col(self.eqs.T), "V": col(self.eqs.V), "D": col(self.eqs.D), "F": col(force),
-            "residual": col(g), "G_cable": g_cable, "G_pose": g_pose, "rate": col(rate), "bias": col(bias),
-            "g_l": col(g_l), "u_end": col(c.end_displacement()),
-            "u_xi": col(c.displacement(self.xi)), "tension_xi": col(c.tension(self.xi)),
+            "M": self.eqs.mass_matrix(),
+            "Q": self.eqs.forces(),
+            "T": col(self.eqs.T),
+            "V": col(self.eqs.V),
+            "D": col(self.eqs.D),
+            "F": col(force),
+            "residual": col(g),
+            "G_cable": g_cable,
+            "G_pose": g_pose,
+            "rate": col(rate),
+            "bias": col(bias),
+            "g_l": col(g_l),
+            "u_end": col(c.end_displacement()),
+            "u_xi": col(c.displacement(self.xi)),
+            "tension_xi": col(c.tension(self.xi)),
         }
 
     def function(self) -> ca.Function:
@@ -157,17 +184,26 @@ class Rig:
         return self.spec.m * self.n_b + 6
 
     def coordinates(self) -> list[dict]:
-        out = [{"name": f"q_{i + 1}_{lab[1:]}", "unit": "m", "cable": i + 1, "mode": lab}
-               for i in range(self.spec.m) for lab in self.basis.labels]
+        out = [
+            {"name": f"q_{i + 1}_{lab[1:]}", "unit": "m", "cable": i + 1, "mode": lab}
+            for i in range(self.spec.m)
+            for lab in self.basis.labels
+        ]
         return out + [{"name": n, "unit": u} for n, u in zip(POSE, POSE_UNITS)]
 
     def parameters(self) -> list[dict]:
-        out = [{"name": n, "unit": u, "description": d} for n, u, d in GLOBAL_PARAMETERS]
+        # "quantity" (with "cable" and "sheave") is what the runtime maps a scenario value by; "name" is for people
+        out = [{"name": n, "quantity": n, "unit": u, "description": d} for n, u, d in GLOBAL_PARAMETERS]
         for i, ns in enumerate(self.spec.sheaves, start=1):
-            out += [{"name": f"{n}_{i}", "unit": u, "description": d, "cable": i} for n, u, d in CABLE_PARAMETERS]
+            out += [
+                {"name": f"{n}_{i}", "quantity": n, "unit": u, "description": d, "cable": i}
+                for n, u, d in CABLE_PARAMETERS
+            ]
             for n, u, d in SHEAVE_PARAMETERS:
-                out += [{"name": f"{n}_{i}_{j}", "unit": u, "description": d, "cable": i, "sheave": j}
-                        for j in range(1, ns + 1)]
+                out += [
+                    {"name": f"{n}_{i}_{j}", "quantity": n, "unit": u, "description": d, "cable": i, "sheave": j}
+                    for j in range(1, ns + 1)
+                ]
         return out
 
     def dependent_coordinates(self) -> list[int]:
@@ -184,15 +220,21 @@ class Rig:
 
     @cached_property
     def cable_functions(self) -> dict[int, ca.Function]:
-        return {ns: CableModel(self.basis, ns, self.spec.constraint, self.platform).function()
-                for ns in sorted(set(self.spec.sheaves))}
+        return {
+            ns: CableModel(self.basis, ns, self.spec.constraint, self.platform).function()
+            for ns in sorted(set(self.spec.sheaves))
+        }
 
     @cached_property
     def platform_function(self) -> ca.Function:
         pf = self.platform
         eqs = LagrangeEquations(pf.kinetic_energy(), pf.potential_energy(), 0, pf.pose, pf.rate, [], [], [])
-        syms = {"pose": ca.SX.sym("pose", 6), "pose_d": ca.SX.sym("pose_d", 6),
-                "p": ca.SX.sym("p", len(pf.params)), "g": ca.SX.sym("g")}
+        syms = {
+            "pose": ca.SX.sym("pose", 6),
+            "pose_d": ca.SX.sym("pose_d", 6),
+            "p": ca.SX.sym("p", len(pf.params)),
+            "g": ca.SX.sym("g"),
+        }
         mapping = {s: syms["pose"][k] for k, s in enumerate(pf.pose)}
         mapping |= {s: syms["pose_d"][k] for k, s in enumerate(pf.rate)}
         mapping |= {s: syms["p"][k] for k, s in enumerate(pf.params)}
@@ -204,9 +246,17 @@ class Rig:
     @cached_property
     def symbols(self) -> dict[str, ca.SX]:
         m = self.spec.m
-        return {"q": ca.SX.sym("q", self.n_q), "qd": ca.SX.sym("qd", self.n_q), "l": ca.SX.sym("l", m),
-                "v": ca.SX.sym("v", m), "a": ca.SX.sym("a", m), "p": ca.SX.sym("p", len(self.parameters())),
-                "qdd": ca.SX.sym("qdd", self.n_q), "lam": ca.SX.sym("lam", m), "xi": ca.SX.sym("xi")}
+        return {
+            "q": ca.SX.sym("q", self.n_q),
+            "qd": ca.SX.sym("qd", self.n_q),
+            "l": ca.SX.sym("l", m),
+            "v": ca.SX.sym("v", m),
+            "a": ca.SX.sym("a", m),
+            "p": ca.SX.sym("p", len(self.parameters())),
+            "qdd": ca.SX.sym("qdd", self.n_q),
+            "lam": ca.SX.sym("lam", m),
+            "xi": ca.SX.sym("xi"),
+        }
 
     @cached_property
     def _terms(self) -> dict[str, list]:
@@ -217,11 +267,22 @@ class Rig:
         out: dict[str, list] = {k: [] for k in CableModel.OUTPUTS}
         for i, (ns, sl) in enumerate(zip(self.spec.sheaves, self._cable_param_slices())):
             blk = slice(i * nb, (i + 1) * nb)
-            res = self.cable_functions[ns](s["q"][blk], s["qd"][blk], s["qdd"][blk], pose, pose_d,
-                                           s["l"][i], s["v"][i], s["a"][i], s["p"][sl], g, s["xi"])
+            res = self.cable_functions[ns](
+                s["q"][blk],
+                s["qd"][blk],
+                s["qdd"][blk],
+                pose,
+                pose_d,
+                s["l"][i],
+                s["v"][i],
+                s["a"][i],
+                s["p"][sl],
+                g,
+                s["xi"],
+            )
             for k, r in zip(CableModel.OUTPUTS, res):
                 out[k].append(r)
-        plat = self.platform_function(pose, pose_d, s["p"][1:len(GLOBAL_PARAMETERS)], g)
+        plat = self.platform_function(pose, pose_d, s["p"][1 : len(GLOBAL_PARAMETERS)], g)
         out["platform"] = list(plat)
         return out
 
@@ -229,7 +290,7 @@ class Rig:
         t, nb, m = self._terms, self.n_b, self.spec.m
         G = ca.SX(m, self.n_q)
         for i in range(m):
-            G[i, i * nb:(i + 1) * nb] = t["G_cable"][i]
+            G[i, i * nb : (i + 1) * nb] = t["G_cable"][i]
             G[i, -6:] = t["G_pose"][i]
         return G
 

@@ -13,6 +13,7 @@ Examples
 >>> to_casadi([sp.sin(x)**2 + sp.sqrt(x) / 2], {x: X})[0]
 SX((sq(sin(x))+(0.5*sqrt(x))))
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
@@ -21,8 +22,15 @@ import casadi as ca
 import sympy as sp
 
 _FUNCTIONS = {
-    sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.exp: ca.exp,
-    sp.log: ca.log, sp.Abs: ca.fabs, sp.atan: ca.atan, sp.asin: ca.asin, sp.acos: ca.acos,
+    sp.sin: ca.sin,
+    sp.cos: ca.cos,
+    sp.tan: ca.tan,
+    sp.exp: ca.exp,
+    sp.log: ca.log,
+    sp.Abs: ca.fabs,
+    sp.atan: ca.atan,
+    sp.asin: ca.asin,
+    sp.acos: ca.acos,
 }
 
 
@@ -66,7 +74,7 @@ class _Translator:
                 return 1 / b
             if k == 2:
                 return b * b
-            return b ** k
+            return b**k
         return b ** self(exp)
 
 

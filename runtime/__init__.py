@@ -1,8 +1,83 @@
-"""cableswing's runtime: loads the generated model and integrates it (CVODES, IDAS)."""
-import os
+"""cableswing: dynamics of heavy platforms swung by driven, axially vibrating cables.
 
-# CVODES factorises its Newton matrices (about 100 x 100) with the OpenBLAS that CasADi bundles and loads with its
-# LAPACK plugin, on first use; at that size OpenBLAS's threads cost far more than they save (paper-swing n = 12,
-# eta = 1e-4 s, 2 s simulated: 1.25 s with its threads, 0.14 s with one). Set here, before the plugin loads;
-# a value the user has set is kept.
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+The public API. A scenario (:func:`load_case`, :func:`load_scenario`,
+changed with :meth:`Scenario.replace`) goes into a :class:`Simulation`
+(statics, modes, integration, sensitivities) or a :class:`Study` (global
+sensitivity indices); results save and plot themselves.
+
+Examples
+--------
+>>> import cableswing as cs
+>>> sc = cs.load_case("paper-swing").replace(n=2, t_end=0.2, eta=1e-4)
+>>> sc = sc.with_actuator("A", cs.profiles.Sine(amplitude=0.05, frequency=0.2))
+>>> res = cs.Simulation(sc).run()
+>>> res.ds.tension.sizes["cable"]
+4
+
+The runtime in layers, each importing only those below it (checked by tests/test_layers.py):
+``settings`` < ``config`` < ``io`` < ``core`` < ``analysis`` < the drivers
+(``simulation``, ``study``) < ``cli``; ``modeling`` (SymPy) writes ``generated``,
+which the runtime reads.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+from . import settings  # noqa: F401  (sets OPENBLAS_NUM_THREADS before CasADi's LAPACK plugin loads)
+
+#: public name -> the module that defines it. Loaded on first use, so that `python -m cableswing.modeling...`
+#: (which imports this package first) does not load the runtime: the model stage needs none of it.
+_EXPORTS = {
+    "Sensitivities": "analysis.local_sensitivity",
+    "ModalResult": "analysis.modes",
+    "profiles": "config.profiles",
+    "list_cases": "config.cases",
+    "load": "config.cases",
+    "load_case": "config.cases",
+    "load_scenario": "config.cases",
+    "ProfileError": "config.checks",
+    "ScenarioError": "config.checks",
+    "Scenario": "config.scenario",
+    "scenario_from_dict": "config.scenario",
+    "SlackCableError": "core.integration_loop",
+    "SolverError": "core.integration_loop",
+    "CorruptModelError": "core.model",
+    "Model": "core.model",
+    "ModelNotFoundError": "core.model",
+    "load_model": "core.model",
+    "ResultFolderError": "io.result_folder",
+    "Result": "simulation",
+    "Simulation": "simulation",
+    "StaticsResult": "simulation",
+    "Study": "study",
+}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'cableswing' has no attribute {name!r}")
+    module = importlib.import_module(f".{_EXPORTS[name]}", __name__)
+    value = module if name == "profiles" else getattr(module, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
+
+if TYPE_CHECKING:
+    from .analysis.local_sensitivity import Sensitivities
+    from .analysis.modes import ModalResult
+    from .config import profiles
+    from .config.cases import list_cases, load, load_case, load_scenario
+    from .config.checks import ProfileError, ScenarioError
+    from .config.scenario import Scenario, scenario_from_dict
+    from .core.integration_loop import SlackCableError, SolverError
+    from .core.model import CorruptModelError, Model, ModelNotFoundError, load_model
+    from .io.result_folder import ResultFolderError
+    from .simulation import Result, Simulation, StaticsResult
+    from .study import Study

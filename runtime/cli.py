@@ -1,124 +1,130 @@
 """The ``cableswing`` command line.
 
-    cableswing simulate  [SCENARIO | --case NAME] [--set key=value ...] [--out DIR] [--no-plots]
-    cableswing statics   [SCENARIO | --case NAME] [--set ...] [--json]
-    cableswing crosscheck [SCENARIO | --case NAME] [--set ...] [--json]
-    cableswing modes     [SCENARIO | --case NAME] [--set ...] [--count K] [--json] [--out DIR]
-    cableswing amplitude-study [SCENARIO | --case NAME] [--amplitudes 0.05,0.1,...] [--set ...] [--out DIR] [--json]
-    cableswing converge  [SCENARIO | --case NAME] [--modes 1,2,4,...] [--basis paper,enriched] [--set ...]
-                         [--out DIR] [--json] [--no-simulate]
-    cableswing study     [SCENARIO | --case NAME] [--set ...] --ranges RANGES --samples N
-                         [--method sobol|morris] [--outputs a,b] [--workers K] [--scheduler ADDR|local]
-                         [--out DIR] [--resume] [--seed S]
-    cableswing sensitivity [SCENARIO | --case NAME] [--set ...] --params E,m_c,... [--outputs ...]
-                         [--mode forward|adjoint] [--out DIR] [--json]
-    cableswing cases
+cableswing simulate  [SCENARIO | --case NAME] [--set key=value ...] [--out DIR] [--no-plots]
+cableswing statics   [SCENARIO | --case NAME] [--set ...] [--json]
+cableswing crosscheck [SCENARIO | --case NAME] [--set ...] [--json]
+cableswing modes     [SCENARIO | --case NAME] [--set ...] [--count K] [--json] [--out DIR]
+cableswing amplitude-study [SCENARIO | --case NAME] [--amplitudes 0.05,0.1,...] [--set ...] [--out DIR] [--json]
+cableswing converge  [SCENARIO | --case NAME] [--modes 1,2,4,...] [--basis paper,enriched] [--set ...]
+                     [--out DIR] [--json] [--no-simulate]
+cableswing study     [SCENARIO | --case NAME] [--set ...] --ranges RANGES --samples N
+                     [--method sobol|morris] [--outputs a,b] [--workers K] [--scheduler ADDR|local]
+                     [--out DIR] [--resume] [--seed S]
+cableswing sensitivity [SCENARIO | --case NAME] [--set ...] --params E,m_c,... [--outputs ...]
+                     [--mode forward|adjoint] [--out DIR] [--json]
+cableswing cases
 """
+
 from __future__ import annotations
 
 import argparse
 import json
+import logging
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from .model import ModelNotFoundError, StaleModelError, load_model
-from .scenario import Scenario, ScenarioError, apply_overrides, list_cases, load_case, load_scenario
-from .solve import SlackCableError, SolverError
+from .analysis.amplitude_sweep import amplitude_study, first_departure
+from .analysis.convergence_sweep import convergence_study
+from .analysis.global_sensitivity import PLOT_FILE, RESULT_FILE
+from .analysis.modes import to_dict as modes_to_dict
+from .analysis.sweep_runs import to_json
+from .config.cases import list_cases, load_case, load_scenario
+from .config.checks import ScenarioError
+from .config.overrides import parse_overrides
+from .config.scenario import Scenario
+from .core.integration_loop import SlackCableError, SolverError
+from .core.model import CorruptModelError, ModelNotFoundError
+from .io.analysis_figures import (
+    plot_amplitude_study,
+    plot_convergence_errors,
+    plot_convergence_histories,
+    plot_elasticities,
+    plot_modes,
+)
+from .io.result_folder import ResultFolderError, result_folder
+from .io.results import write_netcdf
+from .simulation import Result, Simulation
+from .study import Study
+
+log = logging.getLogger("cableswing")
 
 
-def _scenario(args) -> Scenario:
+def _scenario(args, **extra) -> Scenario:
     if args.scenario and args.case:
         raise ScenarioError("give a scenario file or --case, not both")
     sc = load_scenario(args.scenario) if args.scenario else load_case(args.case or "paper-swing")
-    return apply_overrides(sc, args.set or [])
+    return sc.replace(**parse_overrides(args.set or []), **extra)
 
 
 def _fmt_kn(xs) -> str:
     return " ".join(f"{x / 1e3:8.3f}" for x in xs)
 
 
-def cmd_simulate(args) -> int:
-    from .simulate import run_and_write, summary
-    sc = _scenario(args)
-    out = Path(args.out or sc.output["dir"])
-    ds, files = run_and_write(sc, out, plots=not args.no_plots and sc.output.get("plots", True))
-    s = summary(ds)
+def _print_summary(sc: Scenario, res: Result) -> None:
+    s = res.summary()
     print(f"{sc.name}: {s['model']}, {s['method']}: {s['n_steps']} steps, {s['solve_wall_s']:.2f} s integration")
-    print("cable              " + " ".join(f"{i:8d}" for i in range(1, len(s['tension_min_N']) + 1)))
+    print("cable              " + " ".join(f"{i:8d}" for i in range(1, len(s["tension_min_N"]) + 1)))
     print("static tension kN  " + _fmt_kn(s["static_tension_N"]))
     print("min tension kN     " + _fmt_kn(s["tension_min_N"]))
     print("max tension kN     " + _fmt_kn(s["tension_max_N"]))
-    print(f"peak roll {s['peak_roll_deg']:.3f} deg, peak pitch {s['peak_pitch_deg']:.3f} deg; "
-          f"energy balance error {s['energy_balance']['relative']:.2e} of the actuator work")
-    for f in files:
-        print(f"wrote {f}")
+    print(
+        f"peak roll {s['peak_roll_deg']:.3f} deg, peak pitch {s['peak_pitch_deg']:.3f} deg; "
+        f"energy balance error {s['energy_balance']['relative']:.2e} of the actuator work"
+    )
+
+
+def cmd_simulate(args) -> int:
+    sc = _scenario(args)
+    out = Path(args.out or sc.output.dir)
+    with result_folder(out) as tmp:  # checked and locked before the work, swapped in whole after it
+        res = Simulation(sc).run(progress=True)
+        names = [write_netcdf(res.ds, tmp / "result.nc").name]
+        if not args.no_plots and sc.output.plots:
+            names += [p.name for p in res.plot(tmp)]
+    _print_summary(sc, res)
+    for name in names:
+        print(f"wrote {out / name}")
     return 0
 
 
 def cmd_statics(args) -> int:
-    from .simulate import initial_state
-    sc = _scenario(args)
-    model = load_model(**sc.model_spec())
-    p = sc.parameter_values(model.p_names)
-    act = sc.actuation().function()
-    st, _ = initial_state(model, p, act, "impulsive")
-    l0 = np.asarray(act(0.0)[0]).ravel()
-    z = np.zeros(model.n_q)
-    u_end = np.asarray(model["cable_end_displacement"](st.q, z, l0, 0 * l0, 0 * l0, p)).ravel()
-    pose = dict(zip(("x", "y", "z", "alpha", "beta", "gamma"), st.q[-6:].tolist()))
-    res = {"model": model.name, "tension": st.tension.tolist(), "u_end": u_end.tolist(), "pose": pose,
-           "units": {"tension": "N", "u_end": "m", "pose": "m, rad"}}
+    res = Simulation(_scenario(args)).statics().to_dict()
     if args.json:
         print(json.dumps(res, indent=1))
     else:
         for i, (t, u) in enumerate(zip(res["tension"], res["u_end"]), start=1):
             print(f"cable {i}: tension {t:12.3f} N, end displacement {u * 1e3:8.4f} mm")
-        print("pose: " + ", ".join(f"{k} = {v:.4e}" for k, v in pose.items()))
+        print("pose: " + ", ".join(f"{k} = {v:.4e}" for k, v in res["pose"].items()))
     return 0
 
 
 def cmd_crosscheck(args) -> int:
-    from .simulate import simulate
-    sc = _scenario(args)
-    if sc.model["constraint"] != "linear":
-        raise ScenarioError("crosscheck compares the ODE and DAE paths, which needs model.constraint = 'linear'")
-    runs = {m: simulate(apply_overrides(sc, [f"solver={m}"]), progress=True) for m in ("ode", "dae")}
-    t_ode, t_dae = runs["ode"].tension.values, runs["dae"].tension.values
-    rel = float(np.abs(t_ode - t_dae).max() / np.abs(t_dae).max())
-    drift = float(np.abs(runs["dae"].constraint_residual.values).max())
-    res = {"max_tension_difference_relative": rel, "dae_max_constraint_residual_m": drift,
-           "ode": {"wall_s": runs["ode"].attrs["solve_wall_s"], "n_steps": int(runs["ode"].attrs["n_steps"])},
-           "dae": {"wall_s": runs["dae"].attrs["solve_wall_s"], "n_steps": int(runs["dae"].attrs["n_steps"])}}
+    res = Simulation(_scenario(args)).crosscheck(progress=True)
     if args.json:
         print(json.dumps(res, indent=1))
     else:
-        print(f"ODE vs DAE: max tension difference {rel:.3e} of the peak tension; "
-              f"DAE constraint residual up to {drift:.3e} m")
+        print(
+            f"ODE vs DAE: max tension difference {res['max_tension_difference_relative']:.3e} of the peak "
+            f"tension; DAE constraint residual up to {res['dae_max_constraint_residual_m']:.3e} m"
+        )
         for k in ("ode", "dae"):
             print(f"  {k}: {res[k]['n_steps']} steps, {res[k]['wall_s']:.2f} s")
     return 0
 
 
 def cmd_modes(args) -> int:
-    from .modes import modal_analysis, to_dict
     # nothing is integrated; the DAE path accepts both constraint variants, so `--set constraint=exact`
     # needs no `--set solver=dae` here
-    args.set = [*(args.set or []), "solver=dae"]
-    sc = _scenario(args)
-    model = load_model(**sc.model_spec())
-    p = sc.parameter_values(model.p_names)
-    l0 = np.asarray(sc.actuation().function()(0.0)[0]).ravel()
-    res = modal_analysis(model, p, l0)
-    files = []
-    if args.out:
-        from .plots import plot_modes
-        files.append(plot_modes(res, Path(args.out) / "modes.png", count=min(args.count, 8)))
+    res = Simulation(_scenario(args, solver="dae")).modes()
+    files = [plot_modes(res, Path(args.out) / "modes.png", count=min(args.count, 8))] if args.out else []
     if args.json:
-        print(json.dumps(to_dict(res, args.count), indent=1))
+        print(json.dumps(modes_to_dict(res, args.count), indent=1))
         return 0
-    print(f"{model.name}: undamped modes about the static state at l = {l0.tolist()} m, actuators held")
+    l0 = res.l0.tolist()
+    print(f"{res.model.name}: undamped modes about the static state at l = {l0} m, actuators held")
     print(" mode   frequency [Hz]  label          platform share of kinetic energy")
     for k in range(min(args.count, len(res.frequencies_hz))):
         print(f"{k + 1:5d} {res.frequencies_hz[k]:16.6f}  {res.labels[k]:14s} {res.platform_fraction[k]:6.3f}")
@@ -127,20 +133,31 @@ def cmd_modes(args) -> int:
     return 0
 
 
-def _floats(text: str) -> list[float]:
-    return [float(x) for x in text.split(",") if x]
+def _floats(option: str, text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ScenarioError(f"{option} = {text!r}: expected comma-separated numbers, e.g. 0.1,0.2,0.5") from None
+
+
+def _ints(option: str, text: str) -> list[int]:
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ScenarioError(f"{option} = {text!r}: expected comma-separated integers, e.g. 1,2,4,8") from None
 
 
 def cmd_amplitude_study(args) -> int:
-    from .plots import plot_amplitude_study
-    from .sweeps import MEASURES, amplitude_study, first_departure, to_json
     sc = _scenario(args)
-    rows = amplitude_study(sc, _floats(args.amplitudes), progress=None if args.json else print)
+    rows = amplitude_study(sc, _floats("--amplitudes", args.amplitudes), progress=None if args.json else print)
     out = Path(args.out or f"results/{sc.name}-amplitude")
     png = plot_amplitude_study(rows, out / "amplitude_study.png")
-    res = {"rows": rows, "first_amplitude_over_1_percent": {k: first_departure(rows, k)
-                                                             for k in (*MEASURES, "tension_pointwise")},
-           "overrides": args.set or []}
+    measures = rows[0].get("relative_difference", {}) if rows else {}
+    res = {
+        "rows": rows,
+        "first_amplitude_over_1_percent": {k: first_departure(rows, k) for k in measures},
+        "overrides": args.set or [],
+    }
     (out / "amplitude_study.json").write_text(to_json(res))
     if args.json:
         print(to_json(res))
@@ -152,12 +169,14 @@ def cmd_amplitude_study(args) -> int:
 
 
 def cmd_converge(args) -> int:
-    from .plots import plot_convergence_errors, plot_convergence_histories
-    from .sweeps import convergence_study, to_json
     sc = _scenario(args)
-    ns = [int(x) for x in args.modes.split(",")]
-    study = convergence_study(sc, ns, args.basis.split(","), simulate_runs=not args.no_simulate,
-                              progress=None if args.json else print)
+    study = convergence_study(
+        sc,
+        _ints("--modes", args.modes),
+        args.basis.split(","),
+        simulate_runs=not args.no_simulate,
+        progress=None if args.json else print,
+    )
     out = Path(args.out or f"results/{sc.name}-converge")
     files = [plot_convergence_errors(study, out / "convergence_errors.png")]
     if not args.no_simulate:
@@ -175,8 +194,10 @@ def cmd_converge(args) -> int:
 def _print_study(ds) -> None:
     a = json.loads(ds.attrs["analysis"])
     failed = np.flatnonzero(ds.status.values == 2)
-    print(f"{ds.attrs['method']} study: {ds.sizes['run']} runs, {failed.size} failed; "
-          f"{ds.attrs['wall_s']:.1f} s on {ds.attrs['backend']} ({ds.attrs['runs_per_s']:.2f} runs/s)")
+    print(
+        f"{ds.attrs['method']} study: {ds.sizes['run']} runs, {failed.size} failed; "
+        f"{ds.attrs['wall_s']:.1f} s on {ds.attrs['backend']} ({ds.attrs['runs_per_s']:.2f} runs/s)"
+    )
     for row in failed[:5]:
         print(f"  run {row} failed: {ds.reason.values[row]}")
     if a.get("note"):
@@ -198,18 +219,17 @@ def _index_text(ds, name: str, out: str, par: str) -> str:
 
 
 def cmd_study(args) -> int:
-    from .ranges import load_ranges
-    from .study import PLOT_FILE, RESULT_FILE, run_study
     sc = _scenario(args)
-    params = load_ranges(args.ranges, sc)
-    out = Path(args.out or f"{sc.output['dir']}-{args.method}")
+    out = Path(args.out or f"{sc.output.dir}-{args.method}")
     outputs = [o.strip() for o in args.outputs.split(",") if o.strip()]
+    study = Study(sc, args.ranges, args.method, args.samples, outputs, seed=args.seed)
     try:
-        ds = run_study(sc, args.method, params, args.samples, outputs, workers=args.workers,
-                       scheduler=args.scheduler, out=out, resume=args.resume, seed=args.seed)
+        ds = study.run(workers=args.workers, scheduler=args.scheduler, out=out, resume=args.resume)
     except KeyboardInterrupt:
-        print(f"cableswing: interrupted; the finished runs are in {out / RESULT_FILE}: rerun with --resume "
-              "to continue", file=sys.stderr)
+        print(
+            f"cableswing: interrupted; the finished runs are in {out / RESULT_FILE}: rerun with --resume to continue",
+            file=sys.stderr,
+        )
         return 130
     _print_study(ds)
     for name in (RESULT_FILE, PLOT_FILE):
@@ -219,27 +239,38 @@ def cmd_study(args) -> int:
 
 
 def cmd_sensitivity(args) -> int:
-    from .plots import plot_elasticities
-    from .results import write_netcdf
-    from .sensitivity import local_sensitivities
     sc = _scenario(args)
     names = [x.strip() for x in args.params.split(",") if x.strip()]
     outputs = [x.strip() for x in args.outputs.split(",") if x.strip()]
-    res = local_sensitivities(sc, names, outputs, mode=args.mode, history=args.history)
-    out = Path(args.out or f"{sc.output['dir']}-sensitivity")
+    res = Simulation(sc).sensitivities(names, outputs, mode=args.mode, history=args.history)
+    out = Path(args.out or f"{sc.output.dir}-sensitivity")
     files = [write_netcdf(res.to_dataset(), out / "sensitivity.nc"), plot_elasticities(res, out / "elasticities.png")]
     if args.json:
-        print(json.dumps({"parameters": res.parameters, "theta": res.theta.tolist(), "outputs": res.outputs,
-                          "values": res.values.tolist(), "derivatives": res.derivatives.tolist(),
-                          "elasticities": res.elasticities.tolist(), "mode": args.mode, "wall_s": res.wall_s},
-                         indent=1))
+        print(
+            json.dumps(
+                {
+                    "parameters": res.parameters,
+                    "theta": res.theta.tolist(),
+                    "outputs": res.outputs,
+                    "values": res.values.tolist(),
+                    "derivatives": res.derivatives.tolist(),
+                    "elasticities": res.elasticities.tolist(),
+                    "mode": args.mode,
+                    "wall_s": res.wall_s,
+                },
+                indent=1,
+            )
+        )
         return 0
-    print(f"{sc.name}: exact derivatives ({args.mode} sensitivities through CVODES), "
-          f"{res.wall_s['derivatives_s']:.1f} s for the derivatives")
+    print(
+        f"{sc.name}: exact derivatives ({args.mode} sensitivities through CVODES), "
+        f"{res.wall_s['derivatives_s']:.1f} s for the derivatives"
+    )
     print(f"{'output':22s} {'value':>12s}  " + " ".join(f"{p:>12s}" for p in res.parameters))
     for i, name in enumerate(res.outputs):
-        print(f"{name:22s} {res.values[i]:12.5g}  " + " ".join(f"{d:12.4g}" for d in res.derivatives[i])
-              + "   d y / d p")
+        print(
+            f"{name:22s} {res.values[i]:12.5g}  " + " ".join(f"{d:12.4g}" for d in res.derivatives[i]) + "   d y / d p"
+        )
         print(f"{'':22s} {'':12s}  " + " ".join(f"{e:12.4f}" for e in res.elasticities[i]) + "   d ln y / d ln p")
     for f in files:
         print(f"wrote {f}")
@@ -255,8 +286,12 @@ def cmd_cases(args) -> int:
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", nargs="?", help="scenario TOML file")
     p.add_argument("--case", help=f"a named case: {', '.join(list_cases())}")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override a scenario key, e.g. --set n=10 --set solver=dae (repeatable)")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a scenario key, e.g. --set n=10 --set solver=dae (repeatable)",
+    )
 
 
 def _analysis(sub, name: str, func, help_text: str, out_help: str) -> argparse.ArgumentParser:
@@ -285,28 +320,50 @@ def parser() -> argparse.ArgumentParser:
     _common(s)
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_crosscheck)
-    s = _analysis(sub, "modes", cmd_modes, "undamped small-oscillation frequencies and mode shapes, actuators held",
-                  "folder for modes.png (the lowest mode shapes)")
+    s = _analysis(
+        sub,
+        "modes",
+        cmd_modes,
+        "undamped small-oscillation frequencies and mode shapes, actuators held",
+        "folder for modes.png (the lowest mode shapes)",
+    )
     s.add_argument("--count", type=int, default=12, help="modes to list (JSON: frequencies_hz has all)")
-    s = _analysis(sub, "amplitude-study", cmd_amplitude_study,
-                  "linear vs exact constraints over growing actuator amplitude (DAE)",
-                  "folder for amplitude_study.png and .json")
+    s = _analysis(
+        sub,
+        "amplitude-study",
+        cmd_amplitude_study,
+        "linear vs exact constraints over growing actuator amplitude (DAE)",
+        "folder for amplitude_study.png and .json",
+    )
     s.add_argument("--amplitudes", default="0.05,0.1,0.2,0.3,0.4,0.5,0.6,0.8,1.0", help="m, comma-separated")
-    s = _analysis(sub, "converge", cmd_converge, "convergence in the number of modes: runs, frequencies, stretch",
-                  "folder for the plots and convergence.json")
+    s = _analysis(
+        sub,
+        "converge",
+        cmd_converge,
+        "convergence in the number of modes: runs, frequencies, stretch",
+        "folder for the plots and convergence.json",
+    )
     s.add_argument("--modes", default="1,2,4,6,8,10,12,16", help="n values, comma-separated")
     s.add_argument("--basis", default="paper,enriched", help="paper, enriched or both")
     s.add_argument("--no-simulate", action="store_true", help="frequencies and stretch only, no time runs")
     s = sub.add_parser("study", help="global sensitivity (Sobol' or Morris) over parameter ranges")
     _common(s)
-    s.add_argument("--ranges", required=True,
-                   help="ranges TOML file ([NAME] low/high or relative), or a shipped one: paper-swing")
+    s.add_argument(
+        "--ranges", required=True, help="ranges TOML file ([NAME] low/high or relative), or a shipped one: paper-swing"
+    )
     s.add_argument("--method", choices=("sobol", "morris"), default="sobol")
-    s.add_argument("--samples", type=int, required=True,
-                   help="Sobol' base samples N (N (k + 2) runs) or Morris trajectories (N (k + 1) runs)")
-    s.add_argument("--outputs", default="peak_tension",
-                   help="comma-separated outputs: peak_tension[_i], tension_range[_i], peak_roll, peak_pitch, "
-                        "rms_u_end[_i], tension_at:T[_i] (default peak_tension)")
+    s.add_argument(
+        "--samples",
+        type=int,
+        required=True,
+        help="Sobol' base samples N (N (k + 2) runs) or Morris trajectories (N (k + 1) runs)",
+    )
+    s.add_argument(
+        "--outputs",
+        default="peak_tension",
+        help="comma-separated outputs: peak_tension[_i], tension_range[_i], peak_roll, peak_pitch, "
+        "rms_u_end[_i], tension_at:T[_i] (default peak_tension)",
+    )
     s.add_argument("--workers", type=int, default=1, help="local worker processes (or Dask LocalCluster workers)")
     s.add_argument("--scheduler", help="Dask scheduler address tcp://host:port, or 'local' for a local cluster")
     s.add_argument("--out", help="output folder (default: the scenario's output.dir + '-METHOD')")
@@ -315,13 +372,24 @@ def parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_study)
     s = sub.add_parser("sensitivity", help="local sensitivities: exact derivatives and elasticities of outputs")
     _common(s)
-    s.add_argument("--params", required=True, help="comma-separated parameters: E, E_1, m_c, I_xx, L, rho, sheave_m, "
-                                                   "joint_radius, amplitude, actuators.A.amplitude, ...")
+    s.add_argument(
+        "--params",
+        required=True,
+        help="comma-separated parameters: E, E_1, m_c, I_xx, L, rho, sheave_m, "
+        "joint_radius, amplitude, actuators.A.amplitude, ...",
+    )
     s.add_argument("--outputs", default="peak_tension,peak_roll", help="comma-separated outputs (as for study)")
-    s.add_argument("--mode", choices=("forward", "adjoint"), default="forward",
-                   help="forward: one sensitivity per parameter; adjoint: one backward sweep per output")
-    s.add_argument("--history", action="store_true",
-                   help="also write d tension / d p on the whole output grid (forward mode) to sensitivity.nc")
+    s.add_argument(
+        "--mode",
+        choices=("forward", "adjoint"),
+        default="forward",
+        help="forward: one sensitivity per parameter; adjoint: one backward sweep per output",
+    )
+    s.add_argument(
+        "--history",
+        action="store_true",
+        help="also write d tension / d p on the whole output grid (forward mode) to sensitivity.nc",
+    )
     s.add_argument("--out", help="folder for sensitivity.nc and elasticities.png")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_sensitivity)
@@ -330,13 +398,32 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
+ERRORS = (
+    ScenarioError,
+    ModelNotFoundError,
+    CorruptModelError,
+    SlackCableError,
+    SolverError,
+    ResultFolderError,
+    ValueError,
+)
+
+
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="cableswing: %(message)s", stream=sys.stderr)
     try:
         return args.func(args)
-    except (ScenarioError, ModelNotFoundError, StaleModelError, SlackCableError, SolverError, ValueError) as exc:
+    except ERRORS as exc:
         print(f"cableswing: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("cableswing: interrupted; nothing was written", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        # the reader (`| head`) has gone: say nothing more, and keep Python from failing on the flush at exit
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

@@ -1,549 +1,66 @@
-"""Global sensitivity studies: SALib sampling, batched runs (local processes or Dask), SALib analysis.
-
-A study is fixed by its :class:`StudyDefinition`: the method (Sobol' with
-Saltelli's scheme, or Morris screening), the parameters and their uniform
-ranges (:mod:`cableswing.runtime.ranges`), the sample size, the outputs
-(:mod:`cableswing.runtime.outputs`), the seed and what is evaluated (the
-resolved scenario). Its SHA-256 digest identifies the study in its result
-file, so a resumed study is refused if it is not the same study.
-
-Runs
-    Each parameter set is one simulation; runs are sent in batches to a
-    local process pool (``workers``), to a Dask cluster (``scheduler``:
-    ``"tcp://host:port"``, or ``"local"`` for a ``LocalCluster`` started on
-    demand), or run in this process (``workers=1``, no scheduler). Every
-    worker process loads the generated model once and reuses it. A run's
-    outputs depend only on its parameter set, so every backend gives the
-    same bytes.
-
-Failures
-    A run that raises (solver failure, slack cable, a value the scenario
-    refuses, anything else) is recorded as failed with its reason; the study
-    goes on. Sobol' and Morris estimators need complete groups of runs (a
-    Saltelli block of k + 2 runs per base sample, a Morris trajectory of
-    k + 1 runs), so the analysis uses the complete groups only, and says how
-    many it dropped. The indices are then those of the output restricted to
-    where the model runs, which is a different question; if more than
-    ``max_failed_fraction`` of the groups are incomplete no indices are
-    computed: narrow the ranges instead.
-
-Checkpoints and resume
-    The result file ``OUT/study.nc`` is rewritten atomically at most every
-    ``checkpoint_s`` seconds, at the end, and on an interruption (Ctrl-C).
-    ``resume=True`` continues from it: finished runs (ok or failed) are kept,
-    the rest run. Without ``resume`` an existing file is never overwritten.
+"""The global sensitivity study as one object: a scenario, parameter ranges, a method; run on any backend.
 
 Examples
 --------
->>> import numpy as np
->>> from cableswing.runtime.ranges import StudyParameter
->>> def linear(x):  # y = x_1 + 3 x_2: Morris' mu* is known in closed form
-...     return np.array([x[0] + 3.0 * x[1]])
->>> ps = [StudyParameter("a", 0.0, 1.0, 0.5), StudyParameter("b", 0.0, 2.0, 1.0)]
->>> ds = run_function(linear, ps, ["y"], method="morris", samples=4, progress=False)
->>> np.round(ds.mu_star.sel(output="y").values, 12).tolist()   # |c_i| (high_i - low_i), c = (1, 3)
-[1.0, 6.0]
+>>> import cableswing as cs
+>>> st = cs.Study(cs.load_case("paper-swing").replace(n=2, t_end=0.5, eta=1e-4),
+...               ranges={"m_c": {"relative": 0.1}, "E": {"relative": 0.1}}, method="morris", samples=2)
+>>> ds = st.run(progress=False)
+>>> ds.parameter.values.tolist(), ds.sizes["run"]
+(['m_c', 'E'], 6)
 """
+
 from __future__ import annotations
 
-import hashlib
-import json
-import math
-import time
-from dataclasses import asdict, dataclass
-from functools import lru_cache
-from pathlib import Path
-from typing import Callable, Iterator, Mapping, Sequence
+from collections.abc import Sequence
 
-import numpy as np
 import xarray as xr
 
-from .model import Model, load_model
-from .outputs import evaluate_outputs, expand_outputs, output_unit
-from .ranges import RangesError, StudyParameter, apply_sample, load_ranges, parse_ranges
-from .results import write_netcdf
-from .scenario import Scenario
+from .analysis.global_sensitivity import RESULT_FILE, run_definition, scenario_study
+from .config.scenario import Scenario
 
-METHODS = ("sobol", "morris")
-RESULT_FILE = "study.nc"
-PLOT_FILE = "indices.png"
-PENDING, OK, FAILED = 0, 1, 2
-STATUS_MEANINGS = "pending ok failed"
-INDICES = {"sobol": ("S1", "S1_conf", "ST", "ST_conf"), "morris": ("mu_star", "mu_star_conf", "sigma", "mu")}
 
-
-class StudyError(ValueError):
-    """A study cannot be set up, resumed or analysed; the message says why and what to do."""
-
-
-# ---------------------------------------------------------------------------
-# the definition
-# ---------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class StudyDefinition:
-    """Everything that fixes a study's runs and indices (and nothing that does not, such as the backend).
-
-    Parameters
-    ----------
-    method : {"sobol", "morris"}
-        Sobol' indices (Saltelli's sampling, first-order and total, no
-        second order: N (k + 2) runs) or Morris screening (N trajectories of
-        k + 1 runs).
-    parameters : tuple of StudyParameter
-        The k sampled parameters, uniform on [low, high].
-    samples : int
-        N: Sobol' base samples (a power of 2 keeps the Sobol' sequence
-        balanced) or Morris trajectories.
-    outputs : tuple of str
-        Output names, expanded (see :func:`outputs.expand_outputs`).
-    subject : dict
-        What is evaluated: ``{"scenario": ...}`` (resolved scenario) or
-        ``{"function": "module.name"}``.
-    seed : int
-        Seed of the sampling and of the bootstrap confidence intervals.
-    levels : int
-        Morris grid levels.
-    """
-
-    method: str
-    parameters: tuple[StudyParameter, ...]
-    samples: int
-    outputs: tuple[str, ...]
-    subject: dict
-    seed: int = 0
-    levels: int = 4
-
-    def __post_init__(self):
-        if self.method not in METHODS:
-            raise StudyError(f"method = {self.method!r}: allowed values are {', '.join(map(repr, METHODS))}")
-        if not isinstance(self.samples, int) or isinstance(self.samples, bool) or self.samples < 2:
-            raise StudyError(f"samples = {self.samples!r}: expected an integer >= 2 (Sobol' base samples or "
-                             "Morris trajectories)")
-        if not isinstance(self.levels, int) or self.levels < 2 or self.levels % 2:
-            raise StudyError(f"levels = {self.levels!r}: Morris needs an even number of grid levels >= 2")
-        if not self.parameters:
-            raise StudyError("parameters: a study needs at least one parameter")
-
-    @property
-    def group_size(self) -> int:
-        """Runs per Saltelli block (k + 2) or Morris trajectory (k + 1): the units the estimators need whole."""
-        return len(self.parameters) + (2 if self.method == "sobol" else 1)
-
-    def problem(self) -> dict:
-        """The SALib problem dictionary."""
-        return {"num_vars": len(self.parameters), "names": [p.name for p in self.parameters],
-                "bounds": [[p.low, p.high] for p in self.parameters]}
-
-    def sample(self) -> np.ndarray:
-        """The parameter sets, one row per run, from SALib's samplers (deterministic given the seed)."""
-        if self.method == "sobol":
-            from SALib.sample import sobol
-            return sobol.sample(self.problem(), self.samples, calc_second_order=False, seed=self.seed)
-        from SALib.sample import morris
-        return morris.sample(self.problem(), self.samples, num_levels=self.levels, seed=self.seed)
-
-    def to_json(self) -> str:
-        return json.dumps(asdict(self), sort_keys=True)
-
-    def digest(self) -> str:
-        return hashlib.sha256(self.to_json().encode()).hexdigest()
-
-
-# ---------------------------------------------------------------------------
-# evaluation (runs in the workers)
-# ---------------------------------------------------------------------------
-
-@lru_cache(maxsize=4)
-def _model(n: int, basis: str, constraint: str, sheaves: tuple[int, ...]) -> Model:
-    # one load per worker process; the study's parameters never change the model's structure
-    return load_model(n, basis, constraint, sheaves)
-
-
-@dataclass(frozen=True)
-class SimulationEvaluator:
-    """Parameter set -> output values by one simulation of the scenario (picklable, for the workers)."""
-
-    scenario: Scenario
-    parameters: tuple[StudyParameter, ...]
-    outputs: tuple[str, ...]
-
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        from .simulate import simulate
-        sc = apply_sample(self.scenario, self.parameters, x)
-        spec = sc.model_spec()
-        ds = simulate(sc, model=_model(spec["n"], spec["basis"], spec["constraint"], spec["sheaves"]))
-        return evaluate_outputs(ds, self.outputs)
-
-
-def _evaluate_batch(evaluate: Callable, rows: Sequence[int], X: np.ndarray) -> list[tuple]:
-    """(row, outputs, status, reason, wall seconds) for each run of a batch; a failing run does not stop it."""
-    results = []
-    for row, x in zip(rows, X):
-        t0 = time.perf_counter()
-        try:
-            y = np.atleast_1d(np.asarray(evaluate(x), float))
-            bad = ~np.isfinite(y)
-            if bad.any():
-                raise ValueError(f"non-finite output values {y[bad].tolist()}")
-            results.append((row, y, OK, "", time.perf_counter() - t0))
-        except Exception as exc:  # recorded with the run, not raised: the study goes on
-            results.append((row, None, FAILED, f"{type(exc).__name__}: {exc}", time.perf_counter() - t0))
-    return results
-
-
-# ---------------------------------------------------------------------------
-# backends
-# ---------------------------------------------------------------------------
-
-def _batches(rows: np.ndarray, workers: int) -> list[np.ndarray]:
-    # a few batches per worker balances the load; small batches keep checkpoints and the bar current
-    size = max(1, min(16, math.ceil(len(rows) / (4 * workers))))
-    return [rows[i:i + size] for i in range(0, len(rows), size)]
-
-
-def _serial(evaluate, X, batches) -> Iterator[list]:
-    for b in batches:
-        yield _evaluate_batch(evaluate, b, X[b])
-
-
-def _pool(evaluate, X, batches, workers: int) -> Iterator[list]:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    # spawn: fresh workers, as Dask's, not forks of a parent holding CasADi objects and threads
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
-        futures = [ex.submit(_evaluate_batch, evaluate, b, X[b]) for b in batches]
-        try:
-            for f in as_completed(futures):
-                yield f.result()
-        finally:
-            ex.shutdown(wait=True, cancel_futures=True)
-
-
-def _dask(evaluate, X, batches, workers: int, scheduler: str) -> Iterator[list]:
-    from distributed import Client, LocalCluster, as_completed
-
-    cluster = None
-    if scheduler == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-    try:
-        with Client(cluster or scheduler) as client:
-            fn = client.scatter(evaluate, broadcast=True)
-            futures = [client.submit(_evaluate_batch, fn, b, X[b], pure=False) for b in batches]
-            try:
-                for f in as_completed(futures):
-                    yield f.result()
-            finally:
-                client.cancel(futures)
-    finally:
-        if cluster is not None:
-            cluster.close()
-
-
-def _backend(evaluate, X, rows, workers: int, scheduler: str | None) -> Iterator[list]:
-    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
-        raise StudyError(f"workers = {workers!r}: expected an integer >= 1")
-    if scheduler is not None:
-        if scheduler != "local" and "://" not in scheduler:
-            raise StudyError(f"scheduler = {scheduler!r}: expected a Dask scheduler address such as "
-                             "tcp://host:8786, or 'local' for a local Dask cluster of `workers` processes")
-        return _dask(evaluate, X, _batches(rows, workers), workers, scheduler)
-    if workers == 1:
-        return _serial(evaluate, X, [rows[i:i + 1] for i in range(len(rows))])
-    return _pool(evaluate, X, _batches(rows, workers), workers)
-
-
-# ---------------------------------------------------------------------------
-# the result Dataset
-# ---------------------------------------------------------------------------
-
-def _new_dataset(d: StudyDefinition, X: np.ndarray) -> xr.Dataset:
-    n, k = X.shape
-    ps = d.parameters
-    ds = xr.Dataset(
-        {"X": (("run", "parameter"), X), "Y": (("run", "output"), np.full((n, len(d.outputs)), np.nan)),
-         "status": ("run", np.zeros(n, np.int8)), "reason": ("run", np.full(n, "", object)),
-         "wall_s": ("run", np.full(n, np.nan)),
-         "low": ("parameter", [p.low for p in ps]), "high": ("parameter", [p.high for p in ps]),
-         "nominal": ("parameter", [p.nominal for p in ps]),
-         "unit": ("output", [_unit(o, d) for o in d.outputs])},
-        coords={"run": np.arange(n), "parameter": [p.name for p in ps], "output": list(d.outputs)})
-    ds.X.attrs["long_name"] = "sampled parameter values (SI units, as the scenario)"
-    ds.Y.attrs["long_name"] = "output values (NaN: not run or failed); units in `unit`"
-    ds.status.attrs.update({"flag_values": np.array([PENDING, OK, FAILED], np.int8), "flag_meanings": STATUS_MEANINGS})
-    ds.reason.attrs["long_name"] = "why the run failed ('' if it did not)"
-    ds.wall_s.attrs.update({"units": "s", "long_name": "wall time of the run in its worker"})
-    ds.attrs.update({"title": "cableswing sensitivity study", "method": d.method, "definition": d.to_json(),
-                     "digest": d.digest()})
-    return ds
-
-
-def _unit(name: str, d: StudyDefinition) -> str:
-    return output_unit(name) if "scenario" in d.subject else ""
-
-
-def _record(ds: xr.Dataset, batch: list[tuple]) -> int:
-    """Store a batch's results; returns how many of its runs failed."""
-    failed = 0
-    for row, y, status, reason, wall in batch:
-        if y is not None:
-            ds.Y.values[row] = y
-        ds.status.values[row] = status
-        ds.reason.values[row] = reason
-        ds.wall_s.values[row] = wall
-        failed += status == FAILED
-    return failed
-
-
-def _counts(ds: xr.Dataset) -> dict:
-    s = ds.status.values
-    return {"runs": int(s.size), "done": int((s != PENDING).sum()), "failed": int((s == FAILED).sum())}
-
-
-def _checkpoint(ds: xr.Dataset, path: Path | None) -> None:
-    if path is not None:
-        ds.attrs.update({f"n_{k}": v for k, v in _counts(ds).items()})
-        write_netcdf(ds, path)
-
-
-def _mismatch(stored: dict, wanted: dict) -> str:
-    keys = sorted(k for k in {*stored, *wanted} if stored.get(k) != wanted.get(k))
-    return ", ".join(keys) or "digest"
-
-
-def _start(d: StudyDefinition, path: Path | None, resume: bool) -> xr.Dataset:
-    """A fresh result Dataset, or the one in ``path`` when resuming the same study."""
-    if path is None or not path.exists():
-        return _new_dataset(d, d.sample())
-    try:
-        old = xr.load_dataset(path, engine="h5netcdf")
-    except (OSError, ValueError) as exc:
-        raise StudyError(f"{path}: exists but cannot be read as a study result ({exc}); move it away") from None
-    counts = {k: int(old.attrs.get(f"n_{k}", -1)) for k in ("runs", "done", "failed")}
-    if not resume:
-        raise StudyError(f"{path} exists ({counts['done']} of {counts['runs']} runs done): pass resume=True "
-                         "(--resume) to continue it, or choose another output folder")
-    if old.attrs.get("digest") != d.digest():
-        stored = json.loads(old.attrs.get("definition", "{}"))
-        raise StudyError(f"{path} holds a different study (differs in: {_mismatch(stored, json.loads(d.to_json()))}); "
-                         "resume needs the same scenario, method, ranges, samples, outputs and seed, "
-                         "or choose another output folder")
-    old["reason"] = old.reason.astype(object)  # NetCDF strings come back fixed-width; runs write longer ones
-    return old.drop_vars([v for v in old.data_vars if old[v].dims == ("output", "parameter")])
-
-
-# ---------------------------------------------------------------------------
-# analysis
-# ---------------------------------------------------------------------------
-
-def complete_rows(d: StudyDefinition, status: np.ndarray) -> tuple[np.ndarray, int]:
-    """Rows of the groups (Saltelli blocks, Morris trajectories) whose runs all succeeded, and how many groups failed."""
-    ok = (status == OK).reshape(-1, d.group_size).all(axis=1)
-    return np.repeat(ok, d.group_size), int((~ok).sum())
-
-
-def _indices(d: StudyDefinition, X: np.ndarray, y: np.ndarray) -> dict:
-    if d.method == "sobol":
-        from SALib.analyze import sobol
-        # SALib's Sobol' analysis ignores a seed of 0 (it tests `if seed:`) and then bootstraps unseeded, so the
-        # confidence intervals would differ from run to run: offset it
-        r = sobol.analyze(d.problem(), y, calc_second_order=False, seed=d.seed + 1)
-    else:
-        from SALib.analyze import morris
-        r = morris.analyze(d.problem(), X, y, num_levels=d.levels, seed=d.seed)
-    return {k: np.asarray(r[k], float) for k in INDICES[d.method]}
-
-
-def analyse(ds: xr.Dataset, d: StudyDefinition, max_failed_fraction: float = 0.1) -> xr.Dataset:
-    """Add the SALib indices (dims output, parameter) to a finished study; records what was used in ``analysis``."""
-    rows, bad = complete_rows(d, ds.status.values)
-    groups = ds.sizes["run"] // d.group_size
-    info = {"groups": groups, "groups_used": groups - bad, "groups_dropped": bad,
-            "group": "Saltelli block" if d.method == "sobol" else "Morris trajectory"}
-    if bad > max_failed_fraction * groups or groups - bad < 2:
-        info["note"] = (f"no indices: {bad} of {groups} groups have a failed run (more than "
-                        f"{max_failed_fraction:.0%}); narrow the ranges to where the model runs")
-        ds.attrs["analysis"] = json.dumps(info)
-        return ds
-    if bad:
-        info["note"] = f"indices from the {groups - bad} complete groups only: conditional on the model running"
-    X, Y = ds.X.values[rows], ds.Y.values[rows]
-    per_output = [_indices(d, X, Y[:, j]) for j in range(len(d.outputs))]
-    for name in INDICES[d.method]:
-        ds[name] = (("output", "parameter"), np.array([r[name] for r in per_output]))
-    ds.attrs["analysis"] = json.dumps(info)
-    return ds
-
-
-def plot_indices(ds: xr.Dataset, path: Path) -> Path:
-    """Bar chart per output: S1 and ST with their confidence intervals, or Morris mu* and sigma."""
-    import matplotlib
-
-    from .plots import FONT, _new_figure, _save
-
-    sobol = ds.attrs["method"] == "sobol"
-    names, label = (("S1", "ST"), "Sobol' index") if sobol else (("mu_star", "sigma"), "Morris mu*, sigma")
-    x, w = np.arange(ds.sizes["parameter"]), 0.38
-    with matplotlib.rc_context(FONT):
-        fig, axes = _new_figure(ds.sizes["output"], height=1.0 + 2.4 * ds.sizes["output"])
-        for ax, out in zip(axes, ds.output.values):
-            for k, name in enumerate(names):
-                err = ds[f"{name}_conf"].sel(output=out).values if f"{name}_conf" in ds else None
-                ax.bar(x + (k - 0.5) * w, ds[name].sel(output=out).values, w, yerr=err, capsize=3,
-                       label=name.replace("_star", "*"))
-            unit = str(ds.unit.sel(output=out).values)
-            ax.set_title(f"{out}" + (f" [{unit}]" if unit and not sobol else ""))
-            ax.set_ylabel(label)
-            ax.grid(True, axis="y", alpha=0.3)
-            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
-        axes[-1].set_xticks(x, list(ds.parameter.values), rotation=30, ha="right")
-        title = "Sobol'" if sobol else "Morris"
-        fig.suptitle(f"{title} study: {_counts(ds)['runs']} runs, {_counts(ds)['failed']} failed")
-        return _save(fig, path)
-
-
-# ---------------------------------------------------------------------------
-# running a study
-# ---------------------------------------------------------------------------
-
-def _progress_bar(counts: dict, enabled: bool):
-    from tqdm import tqdm
-    bar = tqdm(total=counts["runs"], initial=counts["done"], unit="run", disable=not enabled, mininterval=0.5,
-               bar_format="{l_bar}{bar}| {n}/{total} runs{postfix} [{elapsed}<{remaining}, {rate_fmt}]")
-    bar.set_postfix_str(f"{counts['failed']} failed", refresh=False)
-    return bar
-
-
-def _backend_name(workers: int, scheduler: str | None) -> str:
-    if scheduler == "local":
-        return f"dask LocalCluster, {workers} workers"
-    return f"dask {scheduler}" if scheduler else ("this process" if workers == 1 else f"process pool, {workers} workers")
-
-
-def run_definition(d: StudyDefinition, evaluate: Callable[[np.ndarray], np.ndarray], *, workers: int = 1,
-                   scheduler: str | None = None, out: str | Path | None = None, progress: bool = True,
-                   resume: bool = False, checkpoint_s: float = 30.0, callback: Callable[[dict], None] | None = None,
-                   max_failed_fraction: float = 0.1) -> xr.Dataset:
-    """Run (or resume) a study and analyse it; see :func:`run_study` for the arguments.
-
-    ``evaluate`` maps one parameter row to the output values; it must be
-    picklable (a module-level function or :class:`SimulationEvaluator`)
-    for the process and Dask backends.
-    """
-    from contextlib import closing
-
-    path = Path(out) / RESULT_FILE if out is not None else None
-    ds = _start(d, path, resume)
-    rows = np.flatnonzero(ds.status.values == PENDING)
-    t0, last = time.perf_counter(), time.monotonic()
-    with _progress_bar(_counts(ds), progress) as bar:
-        try:
-            if rows.size:
-                with closing(_backend(evaluate, ds.X.values, rows, workers, scheduler)) as batches:
-                    for batch in batches:
-                        _record(ds, batch)
-                        bar.set_postfix_str(f"{_counts(ds)['failed']} failed", refresh=False)
-                        bar.update(len(batch))
-                        if callback is not None:
-                            callback(_counts(ds))
-                        if time.monotonic() - last >= checkpoint_s:
-                            _checkpoint(ds, path)
-                            last = time.monotonic()
-        except BaseException:
-            _checkpoint(ds, path)  # an interruption keeps every finished run
-            raise
-    wall = time.perf_counter() - t0
-    from importlib.metadata import version
-    ds.attrs.update({"backend": _backend_name(workers, scheduler), "wall_s": wall,
-                     "runs_per_s": rows.size / wall if wall > 0 else float("nan"), "salib_version": version("SALib")})
-    ds = analyse(ds, d, max_failed_fraction)
-    _checkpoint(ds, path)
-    if path is not None and INDICES[d.method][0] in ds:
-        plot_indices(ds, path.parent / PLOT_FILE)
-    return ds
-
-
-def _parameters(ranges, sc: Scenario) -> tuple[StudyParameter, ...]:
-    if isinstance(ranges, (str, Path)):
-        return tuple(load_ranges(ranges, sc))
-    if isinstance(ranges, Mapping):
-        return tuple(parse_ranges(ranges, sc))
-    if ranges and all(isinstance(p, StudyParameter) for p in ranges):
-        parse_ranges({p.name: {"low": p.low, "high": p.high} for p in ranges}, sc)  # same checks
-        return tuple(ranges)
-    raise RangesError(f"ranges = {ranges!r}: expected a ranges file, a table {{name: {{low, high}} or "
-                      "{relative}}} or a list of StudyParameter")
-
-
-def run_study(scenario: Scenario, method: str = "sobol", ranges=None, samples: int = 64,
-              outputs: Sequence[str] = ("peak_tension",), *, workers: int = 1, scheduler: str | None = None,
-              out: str | Path | None = None, progress: bool = True, resume: bool = False, seed: int = 0,
-              levels: int = 4, checkpoint_s: float = 30.0, callback: Callable[[dict], None] | None = None,
-              max_failed_fraction: float = 0.1) -> xr.Dataset:
-    """Global sensitivity study of a scenario's outputs over parameter ranges.
+class Study:
+    """Sobol' or Morris indices of a scenario's outputs over parameter ranges.
 
     Parameters
     ----------
     scenario : Scenario
         The scenario every run starts from.
+    ranges : str, path, mapping or list of StudyParameter
+        A shipped ranges name (``"paper-swing"``), a ranges TOML file, its table, or the parameters.
     method : {"sobol", "morris"}
-        Sobol' (first-order S1 and total ST, bootstrap 95 % intervals) or
-        Morris (mu*, its 95 % interval, sigma, mu).
-    ranges : path, mapping or list of StudyParameter
-        A ranges TOML file, its parsed table, or the parameters themselves
-        (see :mod:`cableswing.runtime.ranges`).
     samples : int
         Sobol' base samples N (N (k + 2) runs) or Morris trajectories (N (k + 1) runs).
     outputs : sequence of str
-        Output names (see :mod:`cableswing.runtime.outputs`).
-    workers : int
-        Local worker processes, or the number of workers of ``scheduler="local"``.
-    scheduler : str, optional
-        ``"tcp://host:port"``: run on that Dask cluster; ``"local"``: start a
-        Dask ``LocalCluster`` of ``workers`` single-threaded processes.
-    out : path, optional
-        Folder for ``study.nc`` (checkpointed) and ``indices.png``; None: keep nothing on disk.
-    progress : bool
-        Show a tqdm bar: runs done, failed, time left.
-    resume : bool
-        Continue the study in ``out`` (refused if it is another study); without
-        it an existing result is never overwritten.
+        Output names (``peak_tension``, ``tension_range_2``, ``peak_roll``, ...).
     seed : int
         Sampling and bootstrap seed.
-    levels : int
-        Morris grid levels.
-    checkpoint_s : float
-        Longest time between two checkpoints of the result file, s.
-    callback : callable, optional
-        Called with ``{"runs", "done", "failed"}`` after each batch.
-    max_failed_fraction : float
-        Largest fraction of incomplete groups for which indices are still computed.
-
-    Returns
-    -------
-    xarray.Dataset
-        ``X`` (run, parameter), ``Y`` (run, output), ``status``, ``reason``,
-        ``wall_s`` (run), the ranges, and the indices (output, parameter).
     """
-    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-        raise StudyError(f"seed = {seed!r}: expected an integer >= 0")
-    params = _parameters(ranges, scenario)
-    names = tuple(expand_outputs(outputs, scenario.m, scenario.t_end))
-    d = StudyDefinition(method, params, samples, names, {"scenario": scenario.to_dict()}, seed, levels)
-    return run_definition(d, SimulationEvaluator(scenario, params, names), workers=workers, scheduler=scheduler,
-                          out=out, progress=progress, resume=resume, checkpoint_s=checkpoint_s, callback=callback,
-                          max_failed_fraction=max_failed_fraction)
 
+    result_file = RESULT_FILE
 
-def run_function(evaluate: Callable[[np.ndarray], np.ndarray], parameters: Sequence[StudyParameter],
-                 outputs: Sequence[str], method: str = "sobol", samples: int = 64, *, seed: int = 0,
-                 levels: int = 4, **options) -> xr.Dataset:
-    """The same study machinery for any function of the parameters (test functions, surrogates).
+    def __init__(
+        self,
+        scenario: Scenario,
+        ranges,
+        method: str = "sobol",
+        samples: int = 64,
+        outputs: Sequence[str] = ("peak_tension",),
+        seed: int = 0,
+        levels: int = 4,
+    ):
+        self.scenario, self.ranges, self.method = scenario, ranges, method
+        self.samples, self.outputs, self.seed, self.levels = samples, tuple(outputs), seed, levels
 
-    ``evaluate`` maps one row of parameter values to ``len(outputs)`` values;
-    ``options`` are those of :func:`run_definition`.
-    """
-    subject = {"function": f"{evaluate.__module__}.{evaluate.__qualname__}"}
-    d = StudyDefinition(method, tuple(parameters), samples, tuple(outputs), subject, seed, levels)
-    return run_definition(d, evaluate, **options)
+    def run(self, **options) -> xr.Dataset:
+        """Run every sample; ``options`` as :func:`~cableswing.analysis.global_sensitivity.run_definition`'s.
+
+        ``workers=K`` local processes, or a Dask ``scheduler`` (``"tcp://host:8786"``, ``"local"``);
+        ``out`` keeps study.nc (checkpointed) and indices.png; ``resume=True`` continues a study there.
+        Scripts with ``workers > 1`` need the usual ``if __name__ == "__main__":`` guard: workers are spawned.
+        """
+        d, evaluate = scenario_study(
+            self.scenario, self.method, self.ranges, self.samples, self.outputs, self.seed, self.levels
+        )
+        return run_definition(d, evaluate, **options)

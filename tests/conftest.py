@@ -1,4 +1,5 @@
 """Shared helpers: parameter vectors built by name, independent of the scenario module."""
+
 from __future__ import annotations
 
 import re
@@ -6,10 +7,23 @@ import re
 import numpy as np
 import pytest
 
-from cableswing.runtime.model import load_model
+from cableswing.core.model import load_model
 
-PAPER = {"g": 10.0, "m_c": 1.2e4, "I_xx": 1.48e5, "I_yy": 1.48e5, "I_zz": 0.08e5, "I_xy": 0.0, "I_xz": 0.0,
-         "I_yz": 0.0, "rho": 0.9753, "L": 7.19, "E": 1.2e11, "A": 2.01e-4, "eta": 0.0}
+PAPER = {
+    "g": 10.0,
+    "m_c": 1.2e4,
+    "I_xx": 1.48e5,
+    "I_yy": 1.48e5,
+    "I_zz": 0.08e5,
+    "I_xy": 0.0,
+    "I_xz": 0.0,
+    "I_yz": 0.0,
+    "rho": 0.9753,
+    "L": 7.19,
+    "E": 1.2e11,
+    "A": 2.01e-4,
+    "eta": 0.0,
+}
 PAPER_SHEAVES = ([2.0, 4.8, 5.42], [10.0, 10.0, 10.0])
 
 
@@ -68,13 +82,13 @@ def models():
 
 @pytest.fixture(scope="session")
 def large_models(request, models):
-    """Models beyond the committed n <= 12 (issue 4 needs n = 16): from CABLESWING_MODEL_PATH, or
+    """Models beyond the committed n <= 12 (the convergence references need n = 16): from CABLESWING_MODEL_PATH, or
     generated once into pytest's cache folder (about 15 s for n = 16, both bases) and reused after."""
     import os
     import subprocess
     import sys
 
-    from cableswing.runtime.model import ModelNotFoundError
+    from cableswing import CorruptModelError, ModelNotFoundError
 
     folder = request.config.cache.mkdir("cableswing-models")
 
@@ -85,9 +99,22 @@ def large_models(request, models):
             pass
         try:
             return load_model(n, basis, constraint, root=folder)
-        except ModelNotFoundError:
-            cmd = [sys.executable, "-m", "cableswing.modeling.generate", "--n", str(n), "--basis", basis,
-                   "--constraint", constraint, "--jobs", "1", "--out", str(folder)]
+        except (ModelNotFoundError, CorruptModelError):  # not there yet, or written by an older generator
+            cmd = [
+                sys.executable,
+                "-m",
+                "cableswing.modeling.generate",
+                "--n",
+                str(n),
+                "--basis",
+                basis,
+                "--constraint",
+                constraint,
+                "--jobs",
+                "1",
+                "--out",
+                str(folder),
+            ]
             subprocess.run(cmd, check=True, capture_output=True, env=dict(os.environ, PYTHONHASHSEED="0"))
             return load_model(n, basis, constraint, root=folder)
 

@@ -1,14 +1,15 @@
 """Compiled reduced ODE: same values as CasADi's virtual machine, exact hand-made Jacobian, cache, fallback."""
+
 from __future__ import annotations
 
 import casadi as ca
 import numpy as np
 import pytest
 
-from cableswing.runtime import compiled as comp
-from cableswing.runtime.model import load_model
-from cableswing.runtime.reduced import _symbolic_functions, reduced_functions
-from cableswing.runtime.solve import ode_scheme
+from cableswing.core import compiled as comp
+from cableswing.core.model import load_model
+from cableswing.core.ode import ode_scheme
+from cableswing.core.reduced_ode import reduced_functions, symbolic_functions
 
 from .conftest import parameters
 
@@ -17,8 +18,13 @@ def _point(model, rng):
     fns = reduced_functions(model, compiled=False)
     nx = fns["reduced_ode"].size1_in(0)
     m = model.m
-    return [rng.normal(size=nx) * 1e-3, rng.normal(size=m) * 0.05, rng.normal(size=m) * 0.1,
-            rng.normal(size=m), parameters(model, rng, eta=1e-4)]
+    return [
+        rng.normal(size=nx) * 1e-3,
+        rng.normal(size=m) * 0.05,
+        rng.normal(size=m) * 0.1,
+        rng.normal(size=m),
+        parameters(model, rng, eta=1e-4),
+    ]
 
 
 def _jacobians(fns, args):
@@ -66,7 +72,7 @@ def test_compiled_jacobian_matches_finite_differences(models):
 def test_library_is_cached_by_source_hash(models, tmp_path, monkeypatch):
     monkeypatch.setenv("CABLESWING_CACHE", str(tmp_path))
     model = models(1)
-    functions, jacobians = _symbolic_functions(model)
+    functions, jacobians = symbolic_functions(model)
     messages = []
     comp.compile_functions("t1", functions, jacobians, progress=messages.append)
     comp.compile_functions("t1", functions, jacobians, progress=messages.append)
@@ -106,9 +112,9 @@ def test_scheme_is_adams_only_without_damping(models):
 
 def test_compiled_and_vm_simulations_agree():
     """Adams needs no Jacobian, so both runs take the same steps on the same values up to round-off."""
-    from cableswing.runtime.scenario import apply_overrides, load_case
-    from cableswing.runtime.simulate import simulate
-    sc = apply_overrides(load_case("paper-swing"), ["n=2", "t_end=1.5", "eta=1e-5", "scheme=adams"])
-    a = simulate(sc).tension.values
-    b = simulate(apply_overrides(sc, ["compiled=false"])).tension.values
+    from cableswing import Simulation, load_case
+
+    sc = load_case("paper-swing").replace(n=2, t_end=1.5, eta=1e-05, scheme="adams")
+    a = Simulation(sc).run().ds.tension.values
+    b = Simulation(sc.replace(compiled=False)).run().ds.tension.values
     assert np.abs(a - b).max() <= 1e-8 * np.abs(a).max()

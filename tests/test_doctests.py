@@ -1,4 +1,5 @@
 """The runnable examples in the docstrings."""
+
 from __future__ import annotations
 
 import doctest
@@ -7,11 +8,16 @@ import pkgutil
 
 import pytest
 
+import cableswing
 import cableswing.modeling
-import cableswing.runtime
 
-MODULES = [f"{pkg.__name__}.{m.name}" for pkg in (cableswing.modeling, cableswing.runtime)
-           for m in pkgutil.iter_modules(pkg.__path__) if not m.name.startswith("_")]
+# every module of the model stage and of the runtime's packages, and the package itself
+MODULES = ["cableswing"] + sorted(
+    m.name
+    for pkg in (cableswing, cableswing.modeling)
+    for m in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.")
+    if not m.name.rsplit(".", 1)[-1].startswith("_") and ".cases" not in m.name
+)
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -1,4 +1,4 @@
-"""Energy properties of the derived equations (MODEL.md sections 3 and 5).
+"""Energy properties of the derived equations (docs/model.md sections 3 and 5).
 
 1. With eta = 0 and the actuators at rest, Q is conservative: at zero
    velocity Q = -grad_q V, with V the separately emitted potential energy.
@@ -10,6 +10,7 @@
    separately (M, Q, F and E). It holds for both constraint variants and any
    damping; tolerance 1e-9 of the largest power term.
 """
+
 from __future__ import annotations
 
 import casadi as ca
@@ -74,7 +75,7 @@ def test_power_balance(models, n, basis, sheaves, constraint, eta):
         gamma = np.asarray(model["constraint_acceleration_bias"](*x, pv)).ravel()
         K = np.block([[M, -G.T], [G, np.zeros((model.m, model.m))]])
         sol = np.linalg.solve(K, np.concatenate([Q, -gamma]))
-        acc, lam = sol[:model.n_q], sol[model.n_q:]
+        acc, lam = sol[: model.n_q], sol[model.n_q :]
         F = np.asarray(model["actuator_force"](*x, pv, acc, lam)).ravel()
         D = float(model["dissipation"](*x, pv))
         v_ = x[3]

@@ -1,4 +1,5 @@
 """The generated folder: reproducible, up to date, and loadable without SymPy."""
+
 from __future__ import annotations
 
 import json
@@ -10,8 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from cableswing.generated import GENERATED_DIR, source_hash
-from cableswing.runtime.model import ModelNotFoundError, StaleModelError, load_model, load_model_dir
+from cableswing import CorruptModelError, ModelNotFoundError, load_model
+from cableswing.core.model import load_model_dir
+from cableswing.generated import GENERATED_DIR, MANIFEST_DIGEST, file_digest
 
 MODEL = "m2s1-paper-n2-exact"
 
@@ -34,11 +36,15 @@ def test_regeneration_is_byte_identical_and_matches_the_committed_model(tmp_path
     assert a == _files(GENERATED_DIR / MODEL), "generated/ is out of date: run `make model`"
 
 
-def test_every_committed_manifest_carries_the_current_source_hash():
-    manifests = sorted(GENERATED_DIR.glob("*/manifest.json"))
-    assert len(manifests) >= 96
-    stale = [m.parent.name for m in manifests if json.loads(m.read_text())["source_hash"] != source_hash()]
-    assert not stale, f"stale models {stale[:3]}...: run `make model`"
+def test_every_committed_model_matches_its_digests():
+    folders = sorted(p.parent for p in GENERATED_DIR.glob("*/manifest.json"))
+    assert len(folders) >= 96
+    for folder in folders:
+        manifest = json.loads((folder / "manifest.json").read_text())
+        assert (folder / MANIFEST_DIGEST).read_text().split()[0] == file_digest(folder / "manifest.json"), folder
+        files = {p.name for p in folder.iterdir()} - {"manifest.json", MANIFEST_DIGEST}
+        assert files == set(manifest["files"]), folder
+        assert all(file_digest(folder / f) == d for f, d in manifest["files"].items()), folder
 
 
 def test_missing_model_says_how_to_generate_it():
@@ -46,27 +52,51 @@ def test_missing_model_says_how_to_generate_it():
         load_model(n=99)
 
 
-def test_stale_model_is_refused_with_the_fix(tmp_path):
+@pytest.fixture
+def copy(tmp_path):
     shutil.copytree(GENERATED_DIR / MODEL, tmp_path / MODEL)
-    man = tmp_path / MODEL / "manifest.json"
-    data = json.loads(man.read_text())
-    data["source_hash"] = "0" * 64
-    man.write_text(json.dumps(data))
-    with pytest.raises(StaleModelError, match="make model"):
-        load_model_dir(tmp_path / MODEL)
+    return tmp_path / MODEL
+
+
+def test_an_edited_manifest_is_refused(copy):
+    """Swapping two parameter names gives a model that loads and is wrong: the digest catches it."""
+    man = copy / "manifest.json"
+    text = man.read_text()
+    man.write_text(text.replace('"I_xx"', '"I_tmp"').replace('"I_zz"', '"I_xx"').replace('"I_tmp"', '"I_zz"'))
+    with pytest.raises(CorruptModelError, match=r"manifest.json does not match.*--out"):
+        load_model_dir(copy)
+
+
+@pytest.mark.parametrize("damage", ["truncate", "delete"])
+def test_a_damaged_function_file_is_named(copy, damage):
+    f = copy / "mass_matrix.casadi.gz"
+    if damage == "truncate":
+        f.write_bytes(f.read_bytes()[:100])
+    else:
+        f.unlink()
+    with pytest.raises(CorruptModelError, match=r"mass_matrix.casadi.gz (is missing|does not match).*regenerate"):
+        load_model_dir(copy)
+
+
+def test_a_missing_digest_is_named(copy):
+    (copy / MANIFEST_DIGEST).unlink()
+    with pytest.raises(CorruptModelError, match=MANIFEST_DIGEST):
+        load_model_dir(copy)
 
 
 def test_runtime_loads_a_model_with_sympy_unimportable():
     code = (
         "import sys; sys.modules['sympy'] = None\n"
-        "import cableswing.runtime, cableswing.runtime.model as m, cableswing.runtime.statics\n"
+        "import cableswing, cableswing.core.model as m, cableswing.core.statics\n"
         "model = m.load_model(n=2, basis='paper', constraint='linear')\n"
         "import numpy as np\n"
         "M = model['mass_matrix'](np.zeros(14), np.zeros(14), np.zeros(4), np.zeros(4), np.zeros(4),"
         " np.ones(len(model.p_names)))\n"
         "assert 'sympy' not in sys.modules or sys.modules['sympy'] is None\n"
-        "print(M.shape)\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env=dict(os.environ, PYTHONPATH=""))
+        "print(M.shape)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ, PYTHONPATH="")
+    )
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "(14, 14)"

@@ -1,9 +1,10 @@
 """Closed-form mode integrals and the emitted energies against numerical quadrature (scipy).
 
-Reference: direct quadrature of MODEL.md section 3's integrals with the trial
+Reference: direct quadrature of docs/model.md section 3's integrals with the trial
 functions written out again in numpy, at random parameters and states.
 Tolerance 1e-9 relative: quad is accurate to ~1e-12 on these smooth integrands.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 import sympy as sp
 from scipy.integrate import quad
 
-from cableswing.modeling.basis import XI, Basis
+from cableswing.modeling.basis import Basis
 
 from .conftest import parameters
 
@@ -66,7 +67,7 @@ def test_tail_load_matches_quadrature_at_random_boundaries(kind):
 
 
 def reference_energy(model, p, q, qd, l, v, basis, n):
-    """Kinetic and potential energy by quadrature of MODEL.md sections 3 and 4."""
+    """Kinetic and potential energy by quadrature of docs/model.md sections 3 and 4."""
     P = dict(zip(model.p_names, p))
     U, dU = trial(basis, n)
     T = V = 0.0
@@ -83,10 +84,12 @@ def reference_energy(model, p, q, qd, l, v, basis, n):
         xv = (s[-1] - l[i]) / L
         V -= rho * P["g"] * L * quad(lambda x: l[i] + L * x + U(x) @ qi - s[-1], xv, 1, epsabs=1e-14)[0]
     x, y, z, al, be, ga = q[-6:]
-    Ic = np.array([[P["I_xx"], P["I_xy"], P["I_xz"]], [P["I_xy"], P["I_yy"], P["I_yz"]],
-                   [P["I_xz"], P["I_yz"], P["I_zz"]]])
-    Em = np.array([[np.cos(be) * np.cos(ga), np.sin(ga), 0], [-np.cos(be) * np.sin(ga), np.cos(ga), 0],
-                   [np.sin(be), 0, 1]])
+    Ic = np.array(
+        [[P["I_xx"], P["I_xy"], P["I_xz"]], [P["I_xy"], P["I_yy"], P["I_yz"]], [P["I_xz"], P["I_yz"], P["I_zz"]]]
+    )
+    Em = np.array(
+        [[np.cos(be) * np.cos(ga), np.sin(ga), 0], [-np.cos(be) * np.sin(ga), np.cos(ga), 0], [np.sin(be), 0, 1]]
+    )
     w = Em @ qd[-3:]
     T += 0.5 * P["m_c"] * qd[-6:-3] @ qd[-6:-3] + 0.5 * w @ Ic @ w
     V += P["m_c"] * P["g"] * z

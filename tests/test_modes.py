@@ -1,4 +1,4 @@
-"""Modal analysis (runtime/modes.py): both constraint variants, labels, and the exact variant's pendulums.
+"""Modal analysis (runtime/analysis/modes.py): both constraint variants, labels, and the exact variant's pendulums.
 
 Pendulum references for the exact constraints (symmetric layout, joints at
 the centroid's height z_i = 0, vertical cables of hanging length
@@ -12,6 +12,7 @@ ell = L - s_v + u(1) at equilibrium, tension lam = m_c g / 4 each):
 ell uses the model's own static stretch u(1), so the comparison is exact
 up to round-off: tolerance 1e-9.
 """
+
 from __future__ import annotations
 
 import json
@@ -19,8 +20,8 @@ import json
 import numpy as np
 import pytest
 
-from cableswing.runtime.cli import main
-from cableswing.runtime.modes import modal_analysis
+from cableswing.analysis.modes import modal_analysis
+from cableswing.cli import main
 
 from .conftest import PAPER, parameters
 
@@ -29,8 +30,7 @@ S_V = 5.42
 
 @pytest.mark.parametrize("basis", ["paper", "enriched"])
 def test_linear_and_exact_agree_on_the_elastic_modes(models, basis):
-    res = {c: modal_analysis(m, parameters(m), np.zeros(4)) for c in ("linear", "exact")
-           for m in [models(3, basis, c)]}
+    res = {c: modal_analysis(m, parameters(m), np.zeros(4)) for c in ("linear", "exact") for m in [models(3, basis, c)]}
     lin, ex = res["linear"], res["exact"]
     # the exact variant adds the three pendulum modes, the linear one has none of them
     assert ex.labels[:3] == ["sway x", "sway y", "yaw"]
@@ -49,8 +49,11 @@ def test_exact_pendulum_modes(models, basis):
     ell = PAPER["L"] - S_V + u_end
     lam = PAPER["m_c"] * PAPER["g"] / 4
     r = 2.07
-    want = {"sway x": np.sqrt(PAPER["g"] / ell), "sway y": np.sqrt(PAPER["g"] / ell),
-            "yaw": np.sqrt(4 * lam * r**2 / (ell * PAPER["I_zz"]))}
+    want = {
+        "sway x": np.sqrt(PAPER["g"] / ell),
+        "sway y": np.sqrt(PAPER["g"] / ell),
+        "yaw": np.sqrt(4 * lam * r**2 / (ell * PAPER["I_zz"])),
+    }
     for label, omega in want.items():
         assert res.lowest(label) == pytest.approx(omega / (2 * np.pi), rel=1e-9)
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from cableswing.runtime import plots
+from cableswing.io import figures
+from cableswing.io import result_figures as plots
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -30,14 +31,15 @@ def synthetic(m=4, modes=("U1", "U2", "U3"), n_t=401, t_end=20.0):
         "actuator_force": (("time", "cable"), -tension - 53.0),
         "q": (("time", "cable", "mode"), q),
         "qd": (("time", "cable", "mode"), qd),
-        "x": ("time", np.zeros_like(t)), "y": ("time", np.zeros_like(t)),
+        "x": ("time", np.zeros_like(t)),
+        "y": ("time", np.zeros_like(t)),
         "z": ("time", -0.1 * np.sin(w * t)),
-        "alpha": ("time", 0.02 * np.sin(w * t)), "beta": ("time", -0.02 * np.sin(w * t)),
+        "alpha": ("time", 0.02 * np.sin(w * t)),
+        "beta": ("time", -0.02 * np.sin(w * t)),
         "gamma": ("time", np.zeros_like(t)),
         "energy": ("time", np.full_like(t, 1.0e5)),
     }
-    return xr.Dataset(data, coords={"time": t, "cable": cable, "mode": list(modes)},
-                      attrs={"case": "synthetic-swing"})
+    return xr.Dataset(data, coords={"time": t, "cable": cable, "mode": list(modes)}, attrs={"case": "synthetic-swing"})
 
 
 def png_size(path):
@@ -58,8 +60,12 @@ def test_plot_all_writes_four_pngs(tmp_path):
 
 def test_each_function_returns_its_path(tmp_path):
     ds = synthetic()
-    for fn, name in ((plots.plot_tensions, "a.png"), (plots.plot_pose, "b.png"),
-                     (plots.plot_displacement, "c.png"), (plots.plot_phase, "d.png")):
+    for fn, name in (
+        (plots.plot_tensions, "a.png"),
+        (plots.plot_pose, "b.png"),
+        (plots.plot_displacement, "c.png"),
+        (plots.plot_phase, "d.png"),
+    ):
         out = fn(ds, tmp_path / name)
         assert out == tmp_path / name and out.stat().st_size > 10_000
 
@@ -76,6 +82,7 @@ def test_failed_render_leaves_no_temp_file(tmp_path, monkeypatch):
         raise RuntimeError("disk full")
 
     from matplotlib.figure import Figure
+
     monkeypatch.setattr(Figure, "savefig", boom)
     with pytest.raises(RuntimeError):
         plots.plot_tensions(synthetic(), tmp_path / "t.png")
@@ -98,12 +105,13 @@ def test_phase_mode_choice(tmp_path):
 
 
 def test_case_name_from_attrs():
-    assert plots.case_name(synthetic()) == "synthetic-swing"
-    assert plots.case_name(xr.Dataset()) == ""
+    assert figures.case_name(synthetic()) == "synthetic-swing"
+    assert figures.case_name(xr.Dataset()) == ""
 
 
 def test_no_global_backend_change():
     import matplotlib
+
     before = matplotlib.get_backend()
-    plots._new_figure()
+    figures.new_figure()
     assert matplotlib.get_backend() == before

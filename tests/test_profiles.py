@@ -6,9 +6,15 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from cableswing.runtime.profiles import (Actuation, ConstantProfile, PaperProfile, ProfileError, SineProfile,
-                                         actuation_from_config, default_groups, fig9_actuation, paper_actuation,
-                                         profile_from_config)
+from cableswing.config.actuation import (
+    Actuation,
+    actuation_from_config,
+    default_groups,
+    fig9_actuation,
+    paper_actuation,
+)
+from cableswing.config.checks import ProfileError
+from cableswing.config.profiles import ConstantProfile, PaperProfile, SineProfile, profile_from_config
 
 
 def lva(profile, t):
@@ -26,6 +32,7 @@ def fd_check(profile, times, h=1e-5):
 
 
 # -- paper -----------------------------------------------------------------
+
 
 def test_paper_continuity_and_acceleration_jump():
     A, f, Ts = 0.2, 0.1, 1.0
@@ -57,6 +64,7 @@ def test_paper_values_and_rest_start():
 
 
 # -- sine, constant, smooth_step --------------------------------------------
+
 
 def test_sine_matches_formula_and_derivatives():
     p = profile_from_config({"kind": "sine", "amplitude": 0.01, "frequency": 0.5, "phase": 0.3, "offset": 0.02})
@@ -91,6 +99,7 @@ def test_smooth_step_is_c2_at_both_ends():
 
 
 # -- table -------------------------------------------------------------------
+
 
 def cubic(t):
     return 0.02 * t**3 - 0.1 * t**2 + 0.05 * t + 0.01
@@ -131,12 +140,15 @@ def test_table_spline_is_c2_at_knots_and_holds_ends(tmp_path):
     assert q.breakpoints(10.0) == (3.1,)
 
 
-@pytest.mark.parametrize("content, fragment", [
-    ("t,l\n0,0\n1,1\n2,4\n", "at least 4"),
-    ("t,l\n0,0\n1,1\n1,4\n3,9\n", "strictly increasing"),
-    ("time,l\n0,0\n1,1\n2,4\n3,9\n", "header"),
-    ("t,l\n0,0\n1,x\n2,4\n3,9\n", "row 3"),
-])
+@pytest.mark.parametrize(
+    "content, fragment",
+    [
+        ("t,l\n0,0\n1,1\n2,4\n", "at least 4"),
+        ("t,l\n0,0\n1,1\n1,4\n3,9\n", "strictly increasing"),
+        ("time,l\n0,0\n1,1\n2,4\n3,9\n", "header"),
+        ("t,l\n0,0\n1,x\n2,4\n3,9\n", "row 3"),
+    ],
+)
 def test_table_errors(tmp_path, content, fragment):
     (tmp_path / "bad.csv").write_text(content)
     with pytest.raises(ProfileError, match=fragment):
@@ -150,21 +162,44 @@ def test_table_missing_file_names_key(tmp_path):
 
 # -- expression --------------------------------------------------------------
 
+
 def test_expression_matches_sine_and_fd():
     p = profile_from_config({"kind": "expression", "expr": "0.01*sin(pi*t)"})
     s = SineProfile(amplitude=0.01, frequency=0.5)
     for t in (0.0, 0.3, 1.7):
         assert lva(p, t) == pytest.approx(lva(s, t), abs=1e-15)
-    q = profile_from_config({"kind": "expression", "expr": "if_else(t < 1, t**3/6, 1/6 + (t-1)/2) + fmax(0, t-5)",
-                             "breakpoints": [1.0, 5.0, 30.0]})
+    q = profile_from_config(
+        {
+            "kind": "expression",
+            "expr": "if_else(t < 1, t**3/6, 1/6 + (t-1)/2) + fmax(0, t-5)",
+            "breakpoints": [1.0, 5.0, 30.0],
+        }
+    )
     assert lva(q, 2.0)[0] == pytest.approx(1 / 6 + 0.5)
     assert q.breakpoints(20.0) == (1.0, 5.0)
     fd_check(q, [0.5, 2.0, 6.0])
 
 
-@pytest.mark.parametrize("expr", ["__import__('os')", "t.__class__", "open('x')", "os.system('ls')",
-                                  "t.real", "exec('1')", "[t for t in (1,)]", "lambda: t", "sin(t, x=1)",
-                                  "0 < t < 1", "t and 1", "'text'", "1j*t", "foo(t)", "sin(t"])
+@pytest.mark.parametrize(
+    "expr",
+    [
+        "__import__('os')",
+        "t.__class__",
+        "open('x')",
+        "os.system('ls')",
+        "t.real",
+        "exec('1')",
+        "[t for t in (1,)]",
+        "lambda: t",
+        "sin(t, x=1)",
+        "0 < t < 1",
+        "t and 1",
+        "'text'",
+        "1j*t",
+        "foo(t)",
+        "sin(t",
+    ],
+)
 def test_expression_rejects_unsafe_or_invalid(expr):
     with pytest.raises(ProfileError, match=r"actuators\.A\.expr"):
         profile_from_config({"kind": "expression", "expr": expr}, key_prefix="actuators.A")
@@ -177,6 +212,7 @@ def test_expression_must_be_finite_at_start():
 
 # -- config validation -------------------------------------------------------
 
+
 def test_unknown_key_names_it_and_lists_allowed():
     with pytest.raises(ProfileError) as err:
         profile_from_config({"kind": "paper", "amplitdue": 0.3}, key_prefix="actuators.A")
@@ -184,33 +220,39 @@ def test_unknown_key_names_it_and_lists_allowed():
     assert "actuators.A.amplitdue" in msg and "amplitude" in msg and "t_start" in msg
 
 
-@pytest.mark.parametrize("cfg, fragment", [
-    ({"kind": "sinus"}, "kind"),
-    ({}, "kind"),
-    ({"kind": "paper", "frequency": 0}, "frequency = 0"),
-    ({"kind": "paper", "t_start": -1.0}, "t_start"),
-    ({"kind": "paper", "amplitude": float("nan")}, "finite"),
-    ({"kind": "paper", "amplitude": "big"}, "expected a number"),
-    ({"kind": "paper", "amplitude": True}, "expected a number"),
-    ({"kind": "sine", "amplitude": 0.1}, "frequency is missing"),
-    ({"kind": "smooth_step", "height": 1, "t0": 0, "duration": 0}, "duration"),
-    ({"kind": "expression", "expr": "t", "breakpoints": "1"}, "breakpoints"),
-])
+@pytest.mark.parametrize(
+    "cfg, fragment",
+    [
+        ({"kind": "sinus"}, "kind"),
+        ({}, "kind"),
+        ({"kind": "paper", "frequency": 0}, "frequency = 0"),
+        ({"kind": "paper", "t_start": -1.0}, "t_start"),
+        ({"kind": "paper", "amplitude": float("nan")}, "finite"),
+        ({"kind": "paper", "amplitude": "big"}, "expected a number"),
+        ({"kind": "paper", "amplitude": True}, "expected a number"),
+        ({"kind": "sine", "amplitude": 0.1}, "frequency is missing"),
+        ({"kind": "smooth_step", "height": 1, "t0": 0, "duration": 0}, "duration"),
+        ({"kind": "expression", "expr": "t", "breakpoints": "1"}, "breakpoints"),
+    ],
+)
 def test_invalid_configs(cfg, fragment):
     with pytest.raises(ProfileError, match=fragment):
         profile_from_config(cfg)
 
 
 def test_config_round_trip():
-    for cfg in ({"kind": "paper", "amplitude": 0.3, "frequency": 0.2, "t_start": 0.5},
-                {"kind": "sine", "amplitude": 0.1, "frequency": 1.0, "phase": 0.5, "offset": 0.0},
-                {"kind": "expression", "expr": "t**2", "breakpoints": [1.0]}):
+    for cfg in (
+        {"kind": "paper", "amplitude": 0.3, "frequency": 0.2, "t_start": 0.5},
+        {"kind": "sine", "amplitude": 0.1, "frequency": 1.0, "phase": 0.5, "offset": 0.0},
+        {"kind": "expression", "expr": "t**2", "breakpoints": [1.0]},
+    ):
         p = profile_from_config(cfg)
         assert p.config() == cfg
         assert profile_from_config(p.config()) == p
 
 
 # -- actuation ---------------------------------------------------------------
+
 
 def test_paper_actuation_function():
     act = paper_actuation()
@@ -242,11 +284,13 @@ def test_actuation_rejects_undriven_and_doubly_driven_cables():
 
 
 def test_actuation_from_config_both_forms():
-    explicit = actuation_from_config({"A": {"cables": [1, 2], "kind": "paper", "amplitude": 0.2},
-                                      "B": {"cables": [3, 4], "kind": "constant"}}, m=4)
+    explicit = actuation_from_config(
+        {"A": {"cables": [1, 2], "kind": "paper", "amplitude": 0.2}, "B": {"cables": [3, 4], "kind": "constant"}}, m=4
+    )
     assert explicit.config() == paper_actuation().config()
-    grouped = actuation_from_config({"grouping": "each", "profile": {"kind": "sine", "amplitude": 0.01,
-                                                                      "frequency": 0.5}}, m=4)
+    grouped = actuation_from_config(
+        {"grouping": "each", "profile": {"kind": "sine", "amplitude": 0.01, "frequency": 0.5}}, m=4
+    )
     assert grouped.config() == fig9_actuation().config()
     with pytest.raises(ProfileError, match=r"actuators\.B\.cables is missing"):
         actuation_from_config({"B": {"kind": "constant"}}, m=2)

@@ -1,10 +1,10 @@
-"""Exact axial frequencies (transfer matrices, runtime/exact.py) against the modal analysis.
+"""Exact axial frequencies (transfer matrices, runtime/analysis/exact_references.py) against the modal analysis.
 
 Reference: one cable as a piecewise uniform bar, clamped at the actuator,
 with the sheaves as point masses at s = 2, 4.8, 5.42 m (10 kg each) and the
 platform as an end mass: m_c / 4 = 3000 kg for bounce, I_xx / (4 y_i^2) =
 17270 kg for tilt about x, a fixed end for the saddle pattern (the reduction
-is derived in runtime/exact.py). Paper values: tilt 2.2173 Hz, bounce
+is derived in runtime/analysis/exact_references.py). Paper values: tilt 2.2173 Hz, bounce
 5.3104 Hz, lowest cable mode (saddle) 131.685 Hz.
 
 What the assumed-modes model must show, and why:
@@ -24,13 +24,14 @@ What the assumed-modes model must show, and why:
   of cable at 130 Hz) and converges like 1/n in both bases (2 % paper, 0.6 %
   enriched at n = 16): tested for the bound and for decrease.
 """
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from cableswing.runtime import exact
-from cableswing.runtime.modes import modal_analysis
+from cableswing.analysis import exact_references as exact
+from cableswing.analysis.modes import modal_analysis
 
 from .conftest import PAPER, PAPER_SHEAVES, parameters
 
@@ -66,16 +67,22 @@ def test_transfer_matrix_closed_forms():
     beta = 2 * np.pi * exact.axial_frequencies(bar, M, 3) * L / c
     np.testing.assert_allclose(beta * np.tan(beta), bar.rho * L / M, rtol=1e-9)
     # a finer scan finds the same roots (none skipped between grid points)
-    np.testing.assert_allclose(exact.axial_frequencies(paper_bar(), M, 6, resolution=2e-4),
-                               exact.axial_frequencies(paper_bar(), M, 6), rtol=1e-12)
+    np.testing.assert_allclose(
+        exact.axial_frequencies(paper_bar(), M, 6, resolution=2e-4),
+        exact.axial_frequencies(paper_bar(), M, 6),
+        rtol=1e-12,
+    )
 
 
 @pytest.fixture(scope="module")
 def convergence(large_models):
     """Relative errors of the lowest tilt, bounce and cable modes, per basis, for n in NS."""
     spec = spectra(paper_bar())
-    ref = {"tilt about x": spec["tilt about x"][0], "bounce": spec["bounce"][0],
-           "cable": exact.lowest_cable_frequency(spec)}
+    ref = {
+        "tilt about x": spec["tilt about x"][0],
+        "bounce": spec["bounce"][0],
+        "cable": exact.lowest_cable_frequency(spec),
+    }
     out = {}
     for basis in ("paper", "enriched"):
         for n in NS:

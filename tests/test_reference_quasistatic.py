@@ -4,7 +4,7 @@ Reference (linear constraints, l_i + u_i(1) + z + alpha y_i - beta x_i = 0):
 actuator A pays cables 1, 2 out by l(t), B holds 3, 4. The pattern
 (l, l, 0, 0) is bounce plus tilt about x, with no saddle part, so the four
 equal tensions m_c g / 4 stay compatible and the cables keep the static
-stretch u_i(1) of runtime/exact.py, with hanging length L - s_v + l_i (the
+stretch u_i(1) of runtime/analysis/exact_references.py, with hanging length L - s_v + l_i (the
 cable paid out hangs). Then
 
     z = -mean_i(l_i + u_i),   alpha = -sum_i y_i (l_i + u_i) / sum_i y_i^2,   beta = 0.
@@ -19,27 +19,37 @@ of 30 kN. Tolerances 1e-3 relative (pose, against its largest value) and
 kinematics that is off by a percent. The enriched basis carries the
 static stretch exactly at any n, so n = 2 suffices.
 """
+
 from __future__ import annotations
 
 import numpy as np
 
-from cableswing.runtime import exact
-from cableswing.runtime.scenario import apply_overrides, load_case
-from cableswing.runtime.simulate import simulate
+from cableswing import Simulation, load_case
+from cableswing.analysis import exact_references as exact
 
 T_MOVE = 30.0
 
 
 def test_slow_motion_follows_rigid_cable_kinematics():
-    sc = apply_overrides(load_case("paper-swing"), [
-        "n=2", "basis=enriched", "eta=1e-4", f"t_end={T_MOVE}", "dt=0.5", "actuators.A.kind=smooth_step",
-        "actuators.A.height=0.2", "actuators.A.t0=0", f"actuators.A.duration={T_MOVE}"])
-    ds = simulate(sc)
+    sc = load_case("paper-swing").replace(
+        n=2,
+        basis="enriched",
+        eta=1e-4,
+        t_end=T_MOVE,
+        dt=0.5,
+        **{
+            "actuators.A.kind": "smooth_step",
+            "actuators.A.height": 0.2,
+            "actuators.A.t0": 0,
+            "actuators.A.duration": T_MOVE,
+        },
+    )
+    ds = Simulation(sc).run().ds
     l = ds.l.values  # (time, cable)
     L, EA, rho, g = 7.19, 1.2e11 * 2.01e-4, 0.9753, 10.0
     lam = 1.2e4 * g / 4
     u = exact.static_displacement(L, lam, L, EA, rho, g, 5.42 - l)
-    b = sc.joint_positions
+    b = sc.model.joint_positions
     rigid = l + u
     z = -rigid.mean(axis=1)
     alpha = -(rigid @ b[:, 1]) / np.sum(b[:, 1] ** 2)

@@ -2,14 +2,16 @@
 
 import json
 import math
-import tomllib
 
 import numpy as np
 import pytest
 
-from cableswing.runtime.profiles import fig9_actuation, paper_actuation
-from cableswing.runtime.scenario import (ScenarioError, apply_overrides, default_joints, dump_toml, list_cases,
-                                         load, load_case, load_scenario, parse_value, scenario_from_dict)
+import cableswing
+from cableswing import ScenarioError, list_cases, load, load_case, load_scenario, scenario_from_dict
+from cableswing.config.actuation import fig9_actuation, paper_actuation
+from cableswing.config.model_section import default_joints
+from cableswing.config.overrides import apply_overrides, parse_value
+from cableswing.config.parameters import parameter_vector
 
 
 def build(**sections):
@@ -18,22 +20,34 @@ def build(**sections):
 
 # -- defaults and cases --------------------------------------------------------
 
+
 def test_defaults_are_the_papers():
     sc = scenario_from_dict({})
     m = sc.model
-    assert (m["n"], m["basis"], m["constraint"], m["cables"]) == (10, "paper", "linear", 4)
-    assert m["E"] == 1.2e11 and m["A"] == 2.01e-4 and m["rho"] == 0.9753 and m["L"] == 7.19
-    assert m["m_c"] == 1.2e4 and m["g"] == 10.0 and m["eta"] == 0.0
-    assert np.allclose(sc.inertia, np.diag([1.48e5, 1.48e5, 8e3]))
-    assert sc.sheave_positions() == [[2.0, 4.8, 5.42]] * 4 and sc.sheave_masses() == [[10.0] * 3] * 4
+    assert (m.n, m.basis, m.constraint, m.cables) == (10, "paper", "linear", 4)
+    assert m.E == 1.2e11 and m.A == 2.01e-4 and m.rho == 0.9753 and m.L == 7.19
+    assert m.m_c == 1.2e4 and m.g == 10.0 and m.eta == 0.0
+    assert np.allclose(sc.model.inertia, np.diag([1.48e5, 1.48e5, 8e3]))
+    assert sc.model.sheave_positions() == [[2.0, 4.8, 5.42]] * 4 and sc.model.sheave_masses() == [[10.0] * 3] * 4
     a = 2.07 / math.sqrt(2)
-    assert np.allclose(sc.joint_positions, [[a, a, 0], [-a, a, 0], [-a, -a, 0], [a, -a, 0]], rtol=1e-15, atol=0)
+    assert np.allclose(sc.model.joint_positions, [[a, a, 0], [-a, a, 0], [-a, -a, 0], [a, -a, 0]], rtol=1e-15, atol=0)
     assert sc.t_end == 20.0
-    assert sc.solver == {"method": "ode", "rtol": 1e-6, "atol": 1e-9, "dt": 0.01, "start": "impulsive",
-                         "on_slack": "error", "max_steps": 100000, "max_step": 0.0,
-                         "scheme": "auto", "compiled": True}
+    assert sc.to_dict()["solver"] == {
+        "method": "ode",
+        "rtol": 1e-6,
+        "atol": 1e-9,
+        "dt": 0.01,
+        "start": "impulsive",
+        "on_slack": "error",
+        "max_steps": 100000,
+        "max_step": 0.0,
+        "scheme": "auto",
+        "compiled": True,
+        "baumgarte_w": 20.0,
+        "baumgarte_zeta": 1.0,
+    }
     assert sc.actuators == paper_actuation().config()
-    assert sc.output == {"dir": "results/scenario", "plots": True}
+    assert (sc.output.dir, sc.output.plots) == ("results/scenario", True)
 
 
 def test_cases():
@@ -43,7 +57,7 @@ def test_cases():
     # the case file spells out every default; it must not drift from them
     assert swing.model == defaults.model and swing.solver == defaults.solver
     assert swing.actuators == defaults.actuators and swing.t_end == 20.0
-    assert swing.output["dir"] == "results/paper-swing"
+    assert swing.output.dir == "results/paper-swing"
     fig9 = load_case("paper-fig9")
     assert fig9.actuators == fig9_actuation().config() and fig9.t_end == 20.0
     l, v, _ = fig9.actuation().evaluate([0.5])
@@ -55,9 +69,9 @@ def test_cases():
 
 def test_model_spec_and_sheaves():
     sc = build(model={"n": 6, "basis": "enriched", "sheave_s": [[2.0], [2.0, 3.0], [1.0, 2.0, 3.0], [4.0]]})
-    assert sc.sheaves == (1, 2, 3, 1)
+    assert sc.model.sheaves == (1, 2, 3, 1)
     assert sc.model_spec() == {"n": 6, "basis": "enriched", "constraint": "linear", "sheaves": (1, 2, 3, 1)}
-    assert sc.sheave_masses() == [[10.0], [10.0, 10.0], [10.0] * 3, [10.0]]
+    assert sc.model.sheave_masses() == [[10.0], [10.0, 10.0], [10.0] * 3, [10.0]]
 
 
 def test_default_joints_other_m():
@@ -69,37 +83,43 @@ def test_default_joints_other_m():
 
 # -- validation ----------------------------------------------------------------
 
-@pytest.mark.parametrize("sections, fragments", [
-    ({"model": {"rhoo": 1.0}}, ["model.rhoo", "did you mean 'model.rho'"]),
-    ({"solvr": {}}, ["'solvr'", "'solver'"]),
-    ({"solver": {"rtoll": 1e-6}}, ["solver.rtoll", "solver.rtol"]),
-    ({"output": {"plot": True}}, ["output.plot", "output.plots"]),
-    ({"model": {"n": 0}}, ["model.n = 0", ">= 1"]),
-    ({"model": {"n": 2.5}}, ["model.n = 2.5", "integer"]),
-    ({"model": {"L": -1.0}}, ["model.L = -1.0", "> 0"]),
-    ({"model": {"m_c": 0}}, ["model.m_c = 0", "> 0"]),
-    ({"model": {"E": float("inf")}}, ["model.E", "finite"]),
-    ({"model": {"rho": "heavy"}}, ["model.rho", "'heavy'", "expected a number"]),
-    ({"model": {"eta": -1e-4}}, ["model.eta", ">= 0"]),
-    ({"model": {"L": [7.0, 7.1]}}, ["model.L", "list of 4", "got 2"]),
-    ({"model": {"sheave_s": [2.0, 1.0, 5.0]}}, ["model.sheave_s", "strictly increasing"]),
-    ({"model": {"sheave_s": [2.0, 4.8, 7.5]}}, ["model.sheave_s", "(0, L) = (0, 7.19)"]),
-    ({"model": {"sheave_s": [0.0, 4.8, 5.0]}}, ["model.sheave_s", "(0, L)"]),
-    ({"model": {"sheaves_per_cable": 2}}, ["model.sheave_s", "2 sheaves", "3 entries"]),
-    ({"model": {"I_c": [[1.0, 2.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]}}, ["model.I_c", "symmetric"]),
-    ({"model": {"I_c": [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]]}}, ["model.I_c", "positive definite"]),
-    ({"model": {"I_c": [1.0, -1.0, 1.0]}}, ["model.I_c[1]", "> 0"]),
-    ({"model": {"joints": [[0, 0, 0]]}}, ["model.joints", "4"]),
-    ({"model": {"basis": "legendre"}}, ["model.basis = 'legendre'", "'paper', 'enriched'"]),
-    ({"model": {"constraint": "exact"}}, ["solver.method = 'ode'", "dae"]),
-    ({"model": {"cables": 3}}, ["actuators", "even"]),
-    ({"solver": {"dt": 0.0}}, ["solver.dt = 0.0", "> 0"]),
-    ({"solver": {"start": "cold"}}, ["solver.start = 'cold'", "'impulsive', 'translate'"]),
-    ({"t_end": -1}, ["t_end = -1", "> 0"]),
-    ({"actuators": {"A": {"cables": [1, 2], "kind": "paper", "amplitde": 1.0}}},
-     ["actuators.A.amplitde", "actuators.A.amplitude"]),
-    ({"actuators": {"A": {"cables": [1, 2], "kind": "paper"}}}, ["[3, 4]", "constant"]),
-])
+
+@pytest.mark.parametrize(
+    "sections, fragments",
+    [
+        ({"model": {"rhoo": 1.0}}, ["model.rhoo", "did you mean 'model.rho'"]),
+        ({"solvr": {}}, ["'solvr'", "'solver'"]),
+        ({"solver": {"rtoll": 1e-6}}, ["solver.rtoll", "solver.rtol"]),
+        ({"output": {"plot": True}}, ["output.plot", "output.plots"]),
+        ({"model": {"n": 0}}, ["model.n = 0", ">= 1"]),
+        ({"model": {"n": 2.5}}, ["model.n = 2.5", "integer"]),
+        ({"model": {"L": -1.0}}, ["model.L = -1.0", "> 0"]),
+        ({"model": {"m_c": 0}}, ["model.m_c = 0", "> 0"]),
+        ({"model": {"E": float("inf")}}, ["model.E", "finite"]),
+        ({"model": {"rho": "heavy"}}, ["model.rho", "'heavy'", "expected a number"]),
+        ({"model": {"eta": -1e-4}}, ["model.eta", ">= 0"]),
+        ({"model": {"L": [7.0, 7.1]}}, ["model.L", "list of 4", "got 2"]),
+        ({"model": {"sheave_s": [2.0, 1.0, 5.0]}}, ["model.sheave_s", "strictly increasing"]),
+        ({"model": {"sheave_s": [2.0, 4.8, 7.5]}}, ["model.sheave_s", "(0, L) = (0, 7.19)"]),
+        ({"model": {"sheave_s": [0.0, 4.8, 5.0]}}, ["model.sheave_s", "(0, L)"]),
+        ({"model": {"sheaves_per_cable": 2}}, ["model.sheave_s", "2 sheaves", "3 entries"]),
+        ({"model": {"I_c": [[1.0, 2.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]}}, ["model.I_c", "symmetric"]),
+        ({"model": {"I_c": [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]]}}, ["model.I_c", "positive definite"]),
+        ({"model": {"I_c": [1.0, -1.0, 1.0]}}, ["model.I_c[1]", "> 0"]),
+        ({"model": {"joints": [[0, 0, 0]]}}, ["model.joints", "4"]),
+        ({"model": {"basis": "legendre"}}, ["model.basis = 'legendre'", "'paper', 'enriched'"]),
+        ({"model": {"constraint": "exact"}}, ["solver.method = 'ode'", "dae"]),
+        ({"model": {"cables": 3}}, ["actuators", "even"]),
+        ({"solver": {"dt": 0.0}}, ["solver.dt = 0.0", "> 0"]),
+        ({"solver": {"start": "cold"}}, ["solver.start = 'cold'", "'impulsive', 'translate'"]),
+        ({"t_end": -1}, ["t_end = -1", "> 0"]),
+        (
+            {"actuators": {"A": {"cables": [1, 2], "kind": "paper", "amplitde": 1.0}}},
+            ["actuators.A.amplitde", "actuators.A.amplitude"],
+        ),
+        ({"actuators": {"A": {"cables": [1, 2], "kind": "paper"}}}, ["[3, 4]", "constant"]),
+    ],
+)
 def test_errors_name_the_key(sections, fragments):
     with pytest.raises(ScenarioError) as err:
         scenario_from_dict(sections)
@@ -111,90 +131,158 @@ def test_scenario_error_is_value_error():
     assert issubclass(ScenarioError, ValueError)
 
 
+def _entries(*quantities):
+    return [{"quantity": q} for q in quantities]
+
+
 def test_full_inertia_tensor_accepted():
     sc = build(model={"I_c": [[1.5e5, 100.0, -200.0], [100.0, 1.4e5, 50.0], [-200.0, 50.0, 8e3]]})
-    p = sc.parameter_dict()
-    assert (p["I_xy"], p["I_xz"], p["I_yz"]) == (100.0, -200.0, 50.0)
-    assert (p["I_xx"], p["I_yy"], p["I_zz"]) == (1.5e5, 1.4e5, 8e3)
+    p = parameter_vector(sc.model, _entries("I_xy", "I_xz", "I_yz", "I_xx", "I_yy", "I_zz"), strict=False)
+    assert p.tolist() == [100.0, -200.0, 50.0, 1.5e5, 1.4e5, 8e3]
 
 
 # -- parameter vector ------------------------------------------------------------
 
-def test_parameter_values_ordering():
-    sc = build(model={"cables": 2, "L": [7.0, 7.5], "sheave_s": [[2.0, 4.0], [3.0]], "sheave_m": [[1.0, 2.0], [3.0]],
-                      "joints": [[1.0, 0.5, -0.1], [-1.0, -0.5, 0.2]], "eta": [1e-4, 2e-4]})
-    names = ["g", "m_c", "I_xx", "I_yy", "I_zz", "I_xy", "I_xz", "I_yz",
-             "rho_1", "L_1", "E_1", "A_1", "eta_1", "joint_x_1", "joint_y_1", "joint_z_1",
-             "sheave_s_1_1", "sheave_s_1_2", "sheave_m_1_1", "sheave_m_1_2",
-             "rho_2", "L_2", "E_2", "A_2", "eta_2", "joint_x_2", "joint_y_2", "joint_z_2",
-             "sheave_s_2_1", "sheave_m_2_1"]
-    assert sc.parameter_names() == names
-    expected = [10.0, 1.2e4, 1.48e5, 1.48e5, 8e3, 0.0, 0.0, 0.0,
-                0.9753, 7.0, 1.2e11, 2.01e-4, 1e-4, 1.0, 0.5, -0.1, 2.0, 4.0, 1.0, 2.0,
-                0.9753, 7.5, 1.2e11, 2.01e-4, 2e-4, -1.0, -0.5, 0.2, 3.0, 3.0]
-    assert sc.parameter_values(names).tolist() == expected
-    shuffled = names[::-1]
-    assert sc.parameter_values(shuffled).tolist() == expected[::-1]
+
+def test_parameter_values_follow_the_manifest(models):
+    """Every model parameter maps to the scenario value its manifest entry names, in the manifest's order."""
+    sc = build(
+        model={
+            "cables": 2,
+            "L": [7.0, 7.5],
+            "sheave_s": [[2.0, 4.0], [3.0]],
+            "sheave_m": [[1.0, 2.0], [3.0]],
+            "joints": [[1.0, 0.5, -0.1], [-1.0, -0.5, 0.2]],
+            "eta": [1e-4, 2e-4],
+        }
+    )
+    entries = [{"quantity": q} for q in ("g", "m_c", "I_xx", "I_yy", "I_zz", "I_xy", "I_xz", "I_yz")]
+    for i, ns in ((1, 2), (2, 1)):
+        entries += [{"quantity": q, "cable": i} for q in ("rho", "L", "E", "A", "eta", "joint_x", "joint_y", "joint_z")]
+        entries += [
+            {"quantity": q, "cable": i, "sheave": j} for q in ("sheave_s", "sheave_m") for j in range(1, ns + 1)
+        ]
+    expected = [
+        10.0,
+        1.2e4,
+        1.48e5,
+        1.48e5,
+        8e3,
+        0.0,
+        0.0,
+        0.0,
+        0.9753,
+        7.0,
+        1.2e11,
+        2.01e-4,
+        1e-4,
+        1.0,
+        0.5,
+        -0.1,
+        2.0,
+        4.0,
+        1.0,
+        2.0,
+        0.9753,
+        7.5,
+        1.2e11,
+        2.01e-4,
+        2e-4,
+        -1.0,
+        -0.5,
+        0.2,
+        3.0,
+        3.0,
+    ]
+    assert sc.parameter_values(entries).tolist() == expected
+    assert sc.parameter_values(entries[::-1]).tolist() == expected[::-1]
+    model = models(2, "paper", "linear", (3, 3, 3, 3))
+    values = load_case("paper-swing").parameter_values(model.parameters)
+    by_name = dict(zip(model.p_names, values))
+    assert (by_name["L_3"], by_name["sheave_s_2_3"], by_name["joint_y_4"]) == (7.19, 5.42, -2.07 / math.sqrt(2))
 
 
-def test_parameter_values_errors():
+def test_parameter_values_errors(models):
     sc = load_case("paper-swing")
-    with pytest.raises(ScenarioError, match="sheave_s_1_4"):
-        sc.parameter_values(sc.parameter_names() + ["sheave_s_1_4"])
-    with pytest.raises(ScenarioError, match="lacks parameters"):
-        sc.parameter_values(sc.parameter_names()[:-1])
-    assert sc.parameter_values(["L_3"], strict=False).tolist() == [7.19]
+    with pytest.raises(ScenarioError, match="sheave 4"):
+        parameter_vector(sc.model, [{"quantity": "sheave_s", "cable": 1, "sheave": 4}], strict=False)
+    with pytest.raises(ScenarioError, match="another topology"):
+        sc.parameter_values(models(2, "paper", "linear", (1, 1)).parameters)
+    with pytest.raises(ScenarioError, match="did you mean 'rho'"):
+        parameter_vector(sc.model, [{"quantity": "rhoo", "cable": 1}], strict=False)
 
 
 # -- overrides -------------------------------------------------------------------
 
+
 def test_overrides_from_the_brief():
-    sc = apply_overrides(load_case("paper-swing"),
-                         ["n=10", "basis=enriched", "eta=1e-4", "solver=dae", "rtol=1e-8", "t_end=5", "m_c=13000",
-                          "E=1.3e11", "L=[7.0,7.1,7.2,7.3]", "amplitude=0.3"])
-    assert sc.model["basis"] == "enriched" and sc.model["eta"] == 1e-4 and sc.model["m_c"] == 13000.0
-    assert sc.model["E"] == 1.3e11 and sc.per_cable("L") == [7.0, 7.1, 7.2, 7.3]
-    assert sc.solver["method"] == "dae" and sc.solver["rtol"] == 1e-8 and sc.t_end == 5.0
+    sc = load_case("paper-swing").replace(
+        n=10,
+        basis="enriched",
+        eta=0.0001,
+        solver="dae",
+        rtol=1e-08,
+        t_end=5,
+        m_c=13000,
+        E=130000000000.0,
+        L=[7.0, 7.1, 7.2, 7.3],
+        amplitude=0.3,
+    )
+    assert sc.model.basis == "enriched" and sc.model.eta == 1e-4 and sc.model.m_c == 13000.0
+    assert sc.model.E == 1.3e11 and sc.model.per_cable("L") == [7.0, 7.1, 7.2, 7.3]
+    assert sc.solver.method == "dae" and sc.solver.rtol == 1e-8 and sc.t_end == 5.0
     assert sc.actuators["A"]["amplitude"] == 0.3 and "amplitude" not in sc.actuators["B"]
-    assert sc.parameter_dict()["L_4"] == 7.3
+    assert parameter_vector(sc.model, [{"quantity": "L", "cable": 4}], strict=False).tolist() == [7.3]
 
 
 def test_overrides_dotted_and_order_free():
     base = load_case("paper-swing")
-    sc = apply_overrides(base, ["model.constraint=exact", "solver=dae", "model.n=3", "actuators.A.t_start=2",
-                                "output.plots=false", "dt=0.05"])
-    assert sc.model["constraint"] == "exact" and sc.model["n"] == 3 and sc.actuators["A"]["t_start"] == 2.0
-    assert sc.output["plots"] is False and sc.solver["dt"] == 0.05
-    assert base.model["n"] == 10  # the original is untouched
-    sc = apply_overrides(base, ["actuators.B.kind=sine", "actuators.B.amplitude=0.01", "actuators.B.frequency=1"])
-    assert sc.actuators["B"] == {"cables": [3, 4], "kind": "sine", "amplitude": 0.01, "frequency": 1.0,
-                                 "phase": 0.0, "offset": 0.0}
+    sc = base.replace(
+        solver="dae",
+        dt=0.05,
+        **{"model.constraint": "exact", "model.n": 3, "actuators.A.t_start": 2, "output.plots": False},
+    )
+    assert sc.model.constraint == "exact" and sc.model.n == 3 and sc.actuators["A"]["t_start"] == 2.0
+    assert sc.output.plots is False and sc.solver.dt == 0.05
+    assert base.model.n == 10  # the original is untouched
+    sc = base.replace(**{"actuators.B.kind": "sine", "actuators.B.amplitude": 0.01, "actuators.B.frequency": 1})
+    assert sc.actuators["B"] == {
+        "cables": [3, 4],
+        "kind": "sine",
+        "amplitude": 0.01,
+        "frequency": 1.0,
+        "phase": 0.0,
+        "offset": 0.0,
+    }
 
 
 def test_overrides_on_grouped_case():
     fig9 = load_case("paper-fig9")
-    assert all(cfg["amplitude"] == 0.02 for cfg in apply_overrides(fig9, ["amplitude=0.02"]).actuators.values())
-    sc = apply_overrides(fig9, ["actuators.profile.frequency=1.0"])
+    assert all(cfg["amplitude"] == 0.02 for cfg in fig9.replace(amplitude=0.02).actuators.values())
+    sc = fig9.replace(**{"actuators.profile.frequency": 1.0})
     assert all(cfg["frequency"] == 1.0 for cfg in sc.actuators.values())
-    sc = apply_overrides(fig9, ["actuators.2.amplitude=0.05"])
+    sc = fig9.replace(**{"actuators.2.amplitude": 0.05})
     assert sc.actuators["2"]["amplitude"] == 0.05 and sc.actuators["1"]["amplitude"] == 0.01
 
 
 def test_name_override_moves_default_output_dir():
-    assert apply_overrides(load_case("paper-swing"), ["name=trial"]).output["dir"] == "results/trial"
+    assert load_case("paper-swing").replace(name="trial").output.dir == "results/trial"
 
 
-@pytest.mark.parametrize("override, fragment", [
-    ("rhoo=1", "did you mean 'rho'"),
-    ("model.rhoo=1", "model.rhoo"),
-    ("modle.n=3", "'modle.n'"),
-    ("height=0.1", "no actuator's profile has key 'height'"),
-    ("t_start=0", "actuators.A.t_start = 0"),
-    ("n=ten", "model.n = 'ten'"),
-    ("nonsense", "KEY=VALUE"),
-    ("constraint=exact", "solver.method = 'ode'"),
-    ("L=[7.0, 7.1]", "model.L"),
-])
+@pytest.mark.parametrize(
+    "override, fragment",
+    [
+        ("rhoo=1", "did you mean 'rho'"),
+        ("model.rhoo=1", "model.rhoo"),
+        ("modle.n=3", "'modle.n'"),
+        ("height=0.1", "no actuator's profile has key 'height'"),
+        ("t_start=0", "actuators.A.t_start = 0"),
+        ("n=ten", "model.n = 'ten'"),
+        ("nonsense", "KEY=VALUE"),
+        ("constraint=exact", "solver.method = 'ode'"),
+        ("L=[7.0, 7.1]", "model.L"),
+    ],
+)
 def test_override_errors(override, fragment):
     with pytest.raises(ScenarioError) as err:
         apply_overrides(load_case("paper-swing"), [override])
@@ -210,12 +298,14 @@ def test_parse_value():
 
 # -- files and round trip --------------------------------------------------------
 
+
 def test_load_scenario_file_and_relative_table(tmp_path):
     (tmp_path / "prof.csv").write_text("t,l\n0,0\n1,0.01\n2,0.02\n3,0.02\n")
     (tmp_path / "mine.toml").write_text(
-        't_end = 3.0\n[model]\nn = 4\n[actuators.A]\ncables = [1, 2, 3, 4]\nkind = "table"\nfile = "prof.csv"\n')
+        't_end = 3.0\n[model]\nn = 4\n[actuators.A]\ncables = [1, 2, 3, 4]\nkind = "table"\nfile = "prof.csv"\n'
+    )
     sc = load_scenario(tmp_path / "mine.toml")
-    assert sc.name == "mine" and sc.output["dir"] == "results/mine"
+    assert sc.name == "mine" and sc.output.dir == "results/mine"
     assert sc.actuators["A"]["file"] == str((tmp_path / "prof.csv").resolve())
     l, _, _ = sc.actuation().evaluate([1.0])
     assert np.allclose(l, 0.01)
@@ -231,24 +321,34 @@ def test_load_scenario_errors(tmp_path):
 
 @pytest.mark.parametrize("case", ["paper-swing", "paper-fig9"])
 def test_toml_round_trip(tmp_path, case):
-    sc = apply_overrides(load_case(case), ["L=[7.0,7.1,7.2,7.3]", "I_c=[[2.0,0.1,0],[0.1,2.0,0],[0,0,1.0]]",
-                                            "model.sheave_s=[[1.0,2.0],[1.5],[2.0,3.0,4.0],[5.0]]"])
+    sc = load_case(case).replace(
+        L=[7.0, 7.1, 7.2, 7.3],
+        I_c=[[2.0, 0.1, 0], [0.1, 2.0, 0], [0, 0, 1.0]],
+        **{"model.sheave_s": [[1.0, 2.0], [1.5], [2.0, 3.0, 4.0], [5.0]]},
+    )
     path = tmp_path / "out.toml"
     path.write_text(sc.to_toml())
     again = load_scenario(path)
-    assert again.to_dict() == sc.to_dict()
-    assert again.parameter_values(sc.parameter_names()).tolist() == sc.parameter_values(sc.parameter_names()).tolist()
+    assert again.to_dict() == sc.to_dict() and again == sc
     json.dumps(sc.to_dict())  # JSON-able too
 
 
-def test_dump_toml_quotes_odd_keys_and_strings():
-    text = dump_toml({"name": 'say "hi"\n', "a": {"odd key": 1, "b": {"x": [1.5e-7, True]}}})
-    assert tomllib.loads(text) == {"name": 'say "hi"\n', "a": {"odd key": 1, "b": {"x": [1.5e-7, True]}}}
+def test_names_are_plain_names():
+    with pytest.raises(ScenarioError, match="plain name"):
+        load_case("paper-swing").replace(name="../../escape")
+
+
+def test_with_actuator_checks_the_profile():
+    Sine = cableswing.profiles.Sine
+    with pytest.raises(ScenarioError, match="actuators.A.frequency"):
+        load_case("paper-swing").with_actuator("A", Sine(amplitude=0.05, frequency=-1.0))
+    with pytest.raises(ScenarioError, match="give its cables"):
+        load_case("paper-swing").with_actuator("C", Sine(amplitude=0.05, frequency=1.0))
 
 
 def test_scalar_sheave_mass_and_inferred_sheave_count():
     sc = build(model={"sheave_s": [[1.0, 2.0], [1.5], [2.0, 3.0, 4.0], [5.0]], "sheave_m": 7.0})
-    assert sc.sheaves == (2, 1, 3, 1) and sc.model["sheaves_per_cable"] == [2, 1, 3, 1]
-    assert sc.sheave_masses() == [[7.0, 7.0], [7.0], [7.0] * 3, [7.0]]
+    assert sc.model.sheaves == (2, 1, 3, 1) and sc.model.sheaves_per_cable == [2, 1, 3, 1]
+    assert sc.model.sheave_masses() == [[7.0, 7.0], [7.0], [7.0] * 3, [7.0]]
     with pytest.raises(ScenarioError, match="cable 2 has 1 sheaves"):
         build(model={"sheave_s": [[1.0, 2.0], [1.5], [2.0, 3.0, 4.0], [5.0]], "sheave_m": [1.0, 2.0]})

@@ -1,25 +1,25 @@
 """Local sensitivities: AD through CVODES against central finite differences of the same simulation."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from cableswing.runtime.outputs import evaluate_outputs
-from cableswing.runtime.scenario import apply_overrides, load_case
-from cableswing.runtime.sensitivity import SensitivityError, central_differences, local_sensitivities
-from cableswing.runtime.simulate import simulate
+from cableswing import Simulation, load_case
+from cableswing.analysis.local_sensitivity import SensitivityError, central_differences
+from cableswing.analysis.outputs import evaluate_outputs
 
 #: n = 2 and 1.5 s keep it quick; the window holds the 1 s switch of actuator A, so the peak sits after a jump
 #: of the acceleration; tight tolerances so that the finite differences are accurate
-CASE = ["n=2", "t_end=1.5", "eta=1e-4", "rtol=1e-10", "atol=1e-12"]
+CASE = {"n": 2, "t_end": 1.5, "eta": 1e-4, "rtol": 1e-10, "atol": 1e-12}
 PARAMS = ["m_c", "E", "amplitude", "joint_radius"]
 OUTPUTS = ["peak_tension", "tension_range", "peak_roll", "rms_u_end", "tension_at:1.234_1"]
 
 
 @pytest.fixture(scope="module")
 def forward():
-    sc = apply_overrides(load_case("paper-swing"), CASE)
-    return sc, local_sensitivities(sc, PARAMS, OUTPUTS, mode="forward")
+    sc = load_case("paper-swing").replace(**CASE)
+    return sc, Simulation(sc).sensitivities(PARAMS, OUTPUTS, mode="forward")
 
 
 def test_forward_sensitivities_match_central_differences(forward):
@@ -40,16 +40,16 @@ def test_forward_sensitivities_match_central_differences(forward):
 def test_values_are_the_simulation_outputs(forward):
     """The differentiated graph simulates the same case: its outputs equal the compiled run's to the tolerance."""
     sc, s = forward
-    ref = evaluate_outputs(simulate(sc), s.outputs)
+    ref = evaluate_outputs(Simulation(sc).run().ds, s.outputs)
     assert np.allclose(s.values, ref, rtol=1e-7, atol=0)
 
 
 def test_adjoint_equals_forward():
     """Two independent AD paths (backward CVODES sweep vs forward sensitivity equations) agree to the tolerance."""
-    sc = apply_overrides(load_case("paper-swing"), ["n=2", "t_end=1.5", "eta=1e-4", "rtol=1e-8", "atol=1e-10"])
+    sc = load_case("paper-swing").replace(n=2, t_end=1.5, eta=0.0001, rtol=1e-08, atol=1e-10)
     names, outs = ["m_c", "amplitude", "sheave_m"], ["peak_tension", "peak_roll"]
-    f = local_sensitivities(sc, names, outs, mode="forward")
-    a = local_sensitivities(sc, names, outs, mode="adjoint")
+    f = Simulation(sc).sensitivities(names, outs, mode="forward")
+    a = Simulation(sc).sensitivities(names, outs, mode="adjoint")
     assert np.allclose(a.derivatives, f.derivatives, rtol=1e-5, atol=1e-5 * np.abs(f.derivatives).max())
 
 
@@ -63,23 +63,23 @@ def test_elasticity_of_the_roll_with_respect_to_the_amplitude_is_one(forward):
 
 
 def test_bad_requests_are_refused():
-    sc = apply_overrides(load_case("paper-swing"), ["n=1", "t_end=0.2"])
+    sc = load_case("paper-swing").replace(n=1, t_end=0.2)
     with pytest.raises(SensitivityError, match="unknown sensitivity parameter 'E_young'"):
-        local_sensitivities(sc, ["E_young"], ["peak_tension"])
+        Simulation(sc).sensitivities(["E_young"], ["peak_tension"])
     with pytest.raises(SensitivityError, match="break point"):
-        local_sensitivities(sc, ["t_start"], ["peak_tension"])
+        Simulation(sc).sensitivities(["t_start"], ["peak_tension"])
     with pytest.raises(SensitivityError, match="mode"):
-        local_sensitivities(sc, ["E"], ["peak_tension"], mode="central")
+        Simulation(sc).sensitivities(["E"], ["peak_tension"], mode="central")
     with pytest.raises(SensitivityError, match="linear"):
-        local_sensitivities(apply_overrides(sc, ["constraint=exact", "solver=dae"]), ["E"], ["peak_tension"])
+        Simulation(sc.replace(constraint="exact", solver="dae")).sensitivities(["E"], ["peak_tension"])
 
 
 def test_history_derivative_holds_the_output_derivatives(forward):
     """The peak's derivative is the history's derivative at the peak sample (the stated definition)."""
     sc, _ = forward
-    s = local_sensitivities(sc, ["m_c", "amplitude"], ["peak_tension_1", "tension_at:1.2_2"], history=True)
+    s = Simulation(sc).sensitivities(["m_c", "amplitude"], ["peak_tension_1", "tension_at:1.2_2"], history=True)
     t, dT = s.history
-    k = int(np.argmax(simulate(sc).tension.values[:, 0]))
+    k = int(np.argmax(Simulation(sc).run().ds.tension.values[:, 0]))
     assert np.allclose(dT[k, 0], s.derivatives[0], rtol=1e-9)
     k2 = int(np.flatnonzero(np.isclose(t, 1.2))[0])
     assert np.allclose(dT[k2, 1], s.derivatives[1], rtol=1e-9)

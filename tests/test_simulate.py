@@ -1,4 +1,4 @@
-"""The runtime's solution paths against each other and against energy conservation (MODEL.md sections 5-7).
+"""The runtime's solution paths against each other and against energy conservation (docs/model.md sections 5-7).
 
 References:
 - the other solution path: with linear constraints the reduced ODE (CVODES)
@@ -9,6 +9,7 @@ References:
 - the constraint itself: the DAE's residual stays below 1e-9 m.
 Runs are shortened (n small, 2 s covering the paper profile's 1 s switch) to keep the suite fast.
 """
+
 from __future__ import annotations
 
 import json
@@ -19,23 +20,24 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from cableswing.runtime.model import load_model
-from cableswing.runtime.results import energy_balance
-from cableswing.runtime.scenario import apply_overrides, load_case
-from cableswing.runtime.simulate import initial_state, run_and_write, simulate
-from cableswing.runtime.solve import SlackCableError
+from cableswing import Simulation, SlackCableError, load_case, load_model
+from cableswing.core.initial_state import initial_state
+from cableswing.core.result_dataset import energy_balance
 
-SHORT = ["n=3", "t_end=2", "dt=0.01"]
+SHORT = {"n": 3, "t_end": 2, "dt": 0.01}
 
 
-def _case(*over, case="paper-swing"):
-    return apply_overrides(load_case(case), [*SHORT, *over])
+def _case(case="paper-swing", **changes):
+    return load_case(case).replace(**{**SHORT, **changes})
+
+
+def simulate(sc):
+    return Simulation(sc).run().ds
 
 
 @pytest.fixture(scope="module")
 def tight_pair():
-    tight = ["rtol=1e-10", "atol=1e-12", "eta=1e-4"]
-    return {m: simulate(_case(*tight, f"solver={m}")) for m in ("ode", "dae")}
+    return {m: simulate(_case(rtol=1e-10, atol=1e-12, eta=1e-4, solver=m)) for m in ("ode", "dae")}
 
 
 def test_ode_and_dae_tensions_agree(tight_pair):
@@ -52,41 +54,41 @@ def test_dae_constraint_residual_stays_below_a_nanometre(tight_pair):
 
 @pytest.mark.parametrize("method", ["ode", "dae"])
 def test_energy_balance_without_damping(method):
-    ds = simulate(_case("eta=0", "rtol=1e-9", "atol=1e-12", f"solver={method}"))
+    ds = simulate(_case(eta=0, rtol=1e-09, atol=1e-12, solver=method))
     eb = energy_balance(ds)
     assert eb["max_work_J"] > 100  # the actuator does real work
     assert eb["relative"] < 1e-6
 
 
 def test_energy_balance_with_damping_loses_energy():
-    ds = simulate(_case("eta=1e-3", "rtol=1e-9", "atol=1e-12"))
+    ds = simulate(_case(eta=0.001, rtol=1e-09, atol=1e-12))
     assert ds.dissipated_work.values[-1] > 0
     assert energy_balance(ds)["relative"] < 1e-6
 
 
 def test_exact_constraints_run_on_the_dae_and_stay_close_to_linear():
-    lin = simulate(_case("solver=dae", "eta=1e-4"))
-    ex = simulate(_case("solver=dae", "eta=1e-4", "constraint=exact"))
+    lin = simulate(_case(solver="dae", eta=0.0001))
+    ex = simulate(_case(solver="dae", eta=0.0001, constraint="exact"))
     d = np.abs(lin.tension.values - ex.tension.values).max() / lin.tension.values.max()
     assert 0 < d < 0.01  # small angles: the variants differ, but by little
 
 
 def test_exact_with_ode_is_refused():
     with pytest.raises(ValueError, match="dae"):
-        simulate(_case("constraint=exact", "solver=ode"))
+        simulate(_case(constraint="exact", solver="ode"))
 
 
 def test_static_start_is_equilibrium():
     """Without actuator motion the platform stays put: l = 0 held, tension m_c g / 4 throughout."""
-    sc = apply_overrides(load_case("paper-swing"), ["n=2", "t_end=0.5", "actuators.A.kind=constant"])
+    sc = load_case("paper-swing").replace(n=2, t_end=0.5, **{"actuators.A.kind": "constant"})
     ds = simulate(sc)
     np.testing.assert_allclose(ds.tension.values, 3e4, rtol=1e-7)
 
 
 def test_impulsive_start_is_consistent_and_of_least_kinetic_energy():
-    sc = apply_overrides(load_case("paper-fig9"), ["n=3"])
+    sc = load_case("paper-fig9").replace(n=3)
     model = load_model(**sc.model_spec())
-    p = sc.parameter_values(model.p_names)
+    p = sc.parameter_values(model.parameters)
     act = sc.actuation().function()
     l0, v0, a0 = (np.asarray(x).ravel() for x in act(0.0))
     assert np.all(v0 > 0.03)
@@ -101,16 +103,15 @@ def test_impulsive_start_is_consistent_and_of_least_kinetic_energy():
 
 def test_slack_cable_stops_the_run_with_cable_and_time():
     # pulling cables 1-2 up hard at 3 Hz unloads them: the platform would have to push
-    sc = _case("actuators.A.kind=sine", "actuators.A.amplitude=0.05", "actuators.A.frequency=3", "eta=1e-4")
+    sc = _case(eta=0.0001, **{"actuators.A.kind": "sine", "actuators.A.amplitude": 0.05, "actuators.A.frequency": 3})
     with pytest.raises(SlackCableError, match=r"cable [12] went slack at t = "):
         simulate(sc)
-    ds = simulate(apply_overrides(sc, ["on_slack=record"]))
+    ds = simulate(sc.replace(on_slack="record"))
     assert ds.tension.values.min() < 0
 
 
 def test_result_file_has_the_promised_variables(tmp_path):
-    sc = _case("eta=1e-4")
-    ds, files = run_and_write(sc, tmp_path, plots=True, progress=False)
+    files = Simulation(_case(eta=1e-4)).run().save(tmp_path, plots=True)
     back = xr.load_dataset(tmp_path / "result.nc")
     for name in ("tension", "l", "x", "y", "z", "alpha", "beta", "gamma", "q", "u_end", "actuator_force", "energy"):
         assert name in back, name
@@ -119,13 +120,28 @@ def test_result_file_has_the_promised_variables(tmp_path):
     assert back.attrs["solve_wall_s"] > 0 and back.attrs["n_steps"] > 0
     assert json.loads(back.attrs["scenario"])["model"]["n"] == 3
     assert "impulsive" in back.attrs["start"]
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
-        ["result.nc", "tensions.png", "pose.png", "displacement.png", "phase_q11.png"])
+    expected = sorted(["result.nc", "tensions.png", "pose.png", "displacement.png", "phase_q11.png"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == expected == sorted(p.name for p in files)
 
 
 def test_statics_cli_json():
-    out = subprocess.run([sys.executable, "-m", "cableswing.runtime.cli", "statics", "--case", "paper-swing",
-                          "--set", "basis=enriched", "--set", "n=4", "--json"], capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cableswing.cli",
+            "statics",
+            "--case",
+            "paper-swing",
+            "--set",
+            "basis=enriched",
+            "--set",
+            "n=4",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stderr
     res = json.loads(out.stdout)
     np.testing.assert_allclose(res["tension"], 3e4, rtol=1e-9)
@@ -133,7 +149,8 @@ def test_statics_cli_json():
 
 
 def test_cli_reports_bad_input_by_key():
-    out = subprocess.run([sys.executable, "-m", "cableswing.runtime.cli", "statics", "--set", "L=-1"],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "cableswing.cli", "statics", "--set", "L=-1"], capture_output=True, text=True
+    )
     assert out.returncode == 2
     assert "L" in out.stderr and "-1" in out.stderr

@@ -1,4 +1,4 @@
-"""Static check through the emitted functions (MODEL.md sections 3 and 7).
+"""Static check through the emitted functions (docs/model.md sections 3 and 7).
 
 Reference: with l = 0 and the symmetric layout, platform equilibrium alone
 gives each of m cables the tension m_c g / m. The exact static stretch of a
@@ -14,13 +14,14 @@ Green's function of an end load, xi L / EA, lies in the basis, so Galerkin
 orthogonality makes u_h(1) exact): tolerance 1e-9 relative. The paper basis
 has U_k'(1) = 0 and falls short like 1/n.
 """
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from cableswing.runtime import exact
-from cableswing.runtime.statics import static_equilibrium
+from cableswing.analysis import exact_references as exact
+from cableswing.core.statics import static_equilibrium
 
 from .conftest import PAPER, parameters
 
@@ -43,7 +44,7 @@ def test_enriched_statics_tension_and_exact_stretch(models, sheaves, constraint,
     want = exact_stretch(lam, PAPER["L"], PAPER["E"] * PAPER["A"], PAPER["rho"], PAPER["g"], 5.42)
     np.testing.assert_allclose(u_end, want, rtol=1e-9)
     if sheaves == (3, 3, 3, 3):
-        assert want == pytest.approx(8.947e-3, rel=1e-3)  # MODEL.md: about 8.95 mm
+        assert want == pytest.approx(8.947e-3, rel=1e-3)  # docs/model.md: about 8.95 mm
     # the platform sinks by the stretch: z = -u(1) (linear constraint, l = 0)
     assert st.q[model.q_names.index("z")] == pytest.approx(-want, rel=1e-9)
 
@@ -63,7 +64,7 @@ def test_paper_basis_stretch_falls_short_like_one_over_n(models):
 
 
 # --- the whole static profile (issue 4) -------------------------------------------------------------
-# Reference: runtime/exact.py, T(s) = lam + rho g (L - max(s, s_v)) and u(s) = int_0^s T / EA (the module
+# Reference: analysis/exact_references.py, T(s) = lam + rho g (L - max(s, s_v)) and u(s) = int_0^s T / EA (the module
 # docstring above derives them). Interior points, on both sides of the exit sheave xi_v = 0.754, where
 # T has a kink (slope jump rho g = 9.75 N/m).
 XI = np.array([0.1, 0.3, 0.5, 0.7, 0.8, 0.9, 0.95])
@@ -78,8 +79,12 @@ def static_profile(model, lam=3e4):
     s = XI * PAPER["L"]
     args = (lam, PAPER["L"])
     rest = (PAPER["rho"], PAPER["g"], 5.42)
-    return (u, T, exact.static_displacement(s, *args, PAPER["E"] * PAPER["A"], *rest),
-            exact.static_tension(s, *args, *rest))
+    return (
+        u,
+        T,
+        exact.static_displacement(s, *args, PAPER["E"] * PAPER["A"], *rest),
+        exact.static_tension(s, *args, *rest),
+    )
 
 
 def test_enriched_static_profile_converges_to_the_continuum(models):
@@ -96,8 +101,9 @@ def test_enriched_static_profile_converges_to_the_continuum(models):
     assert err[1][0] > 10 * err[8][0] and err[1][1] > 5 * err[8][1]
     # the profile ends in the closed-form stretch of the first test
     want = exact_stretch(3e4, PAPER["L"], PAPER["E"] * PAPER["A"], PAPER["rho"], PAPER["g"], 5.42)
-    end = exact.static_displacement(PAPER["L"], 3e4, PAPER["L"], PAPER["E"] * PAPER["A"], PAPER["rho"],
-                                    PAPER["g"], 5.42)
+    end = exact.static_displacement(
+        PAPER["L"], 3e4, PAPER["L"], PAPER["E"] * PAPER["A"], PAPER["rho"], PAPER["g"], 5.42
+    )
     assert end == pytest.approx(want, rel=1e-14)
 
 

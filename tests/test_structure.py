@@ -1,4 +1,5 @@
-"""Structure of the emitted mass matrix and constraint Jacobians (MODEL.md section 5)."""
+"""Structure of the emitted mass matrix and constraint Jacobians (docs/model.md section 5)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,8 +14,7 @@ CASES = [(2, "paper", (3, 3, 3, 3)), (4, "enriched", (3, 3, 3, 3)), (3, "paper",
 
 
 def _state(model, rng):
-    return (rng.normal(0, 1e-2, model.n_q), rng.normal(0, 1e-1, model.n_q),
-            *rng.uniform(-0.3, 0.3, (3, model.m)))
+    return (rng.normal(0, 1e-2, model.n_q), rng.normal(0, 1e-1, model.n_q), *rng.uniform(-0.3, 0.3, (3, model.m)))
 
 
 @pytest.mark.parametrize("n,basis,sheaves", CASES)
@@ -64,7 +64,9 @@ def test_exact_constraint_reduces_to_linear_at_reference(models, n, basis, sheav
     q[-6:] = rng.normal(0, 1, 6)
     diffs = []
     for h in (1e-3, 1e-4):
-        d = np.asarray(ex["constraint"](h * q, z, zm, zm, zm, p)) - np.asarray(lin["constraint"](h * q, z, zm, zm, zm, p))
+        d = np.asarray(ex["constraint"](h * q, z, zm, zm, zm, p)) - np.asarray(
+            lin["constraint"](h * q, z, zm, zm, zm, p)
+        )
         diffs.append(np.abs(d).max())
     assert diffs[1] < diffs[0] / 50  # ratio 100 for a quadratic remainder
 

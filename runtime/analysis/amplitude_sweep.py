@@ -1,0 +1,54 @@
+"""Linear against exact constraints over a growing actuator amplitude: where the linearisation stops being good.
+
+Both variants run on the DAE path (the exact one has no ODE reduction; the
+same integrator for both keeps the comparison fair), with the measures of
+:mod:`cableswing.analysis.sweep_runs`.
+"""
+
+from __future__ import annotations
+
+from ..config.scenario import Scenario
+from .sweep_runs import measures, relative_differences, run_one
+
+
+def amplitude_study(sc: Scenario, amplitudes, progress=print) -> list[dict]:
+    """paper-swing-like runs at each actuator amplitude with the linear and the exact constraints.
+
+    Both variants use the DAE path (the exact one has no ODE reduction; the
+    same integrator for both keeps the comparison fair).
+    """
+    rows = []
+    for amp in amplitudes:
+        runs = {c: run_one(sc, amplitude=float(amp), solver="dae", constraint=c) for c in ("linear", "exact")}
+        row = {
+            "amplitude_m": float(amp),
+            "errors": {c: r.error for c, r in runs.items() if r.error},
+            "wall_s": {c: r.wall_s for c, r in runs.items()},
+        }
+        if not row["errors"]:
+            row["relative_difference"] = relative_differences(runs["linear"].ds, runs["exact"].ds)
+            row["linear"] = measures(runs["linear"].ds)
+            row["exact"] = measures(runs["exact"].ds)
+        rows.append(row)
+        if progress:
+            progress(_amplitude_line(row))
+    return rows
+
+
+def _amplitude_line(row: dict) -> str:
+    if row["errors"]:
+        return f"amplitude {row['amplitude_m']:5.2f} m: " + "; ".join(f"{c}: {e}" for c, e in row["errors"].items())
+    d = row["relative_difference"]
+    return (
+        f"amplitude {row['amplitude_m']:5.2f} m: linear vs exact, tension range {d['tension_range']:.2e}, "
+        f"max {d['tension_max']:.2e}, min {d['tension_min']:.2e}, peak roll {d['peak_roll']:.2e}, "
+        f"pointwise tension {d['tension_pointwise']:.2e}"
+    )
+
+
+def first_departure(rows: list[dict], measure: str, limit: float = 0.01) -> float | None:
+    """Smallest amplitude at which ``measure`` differs by more than ``limit`` (None: nowhere in the sweep)."""
+    for row in rows:
+        if "relative_difference" in row and row["relative_difference"][measure] > limit:
+            return row["amplitude_m"]
+    return None

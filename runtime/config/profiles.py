@@ -1,0 +1,475 @@
+"""Actuator motion profiles l(t): the kinds, their config keys and defaults, built from config tables.
+
+A profile is a CasADi expression of time; velocity and acceleration come
+from differentiating it (``ca.jacobian``), so they can never disagree with
+the position. Each profile also lists its *breakpoints*: times where its
+acceleration or a higher derivative jumps, where an integrator should stop
+and restart instead of stepping across.
+
+Profiles are frozen dataclasses whose fields are their parameters, with
+their defaults: :data:`PROFILE_KEYS` (what a ``[actuators.NAME]`` table may
+hold) is read off them. :func:`profile_from_config` builds one from such a
+table; :mod:`cableswing.config.actuation` maps actuators to cables.
+
+Examples
+--------
+>>> l, v, a = Sine(amplitude=0.01, frequency=0.5).function()(0.0)
+>>> round(float(v), 6)   # 0.01 * pi
+0.031416
+>>> profile_from_config({"kind": "paper", "amplitude": 0.3})
+PaperProfile(amplitude=0.3, frequency=0.1, t_start=1.0)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import MISSING, asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any, ClassVar
+
+import casadi as ca
+import numpy as np
+
+from .checks import ProfileError, check_boolean, check_number, is_number, join_key, unknown_key_message
+from .expression_sandbox import evaluate_expression, parse_expression
+from .profile_tables import read_table
+
+
+# the checks of profile config values: check(key, value) returns the clean value
+def _positive(key, v):
+    return check_number(key, v, low=0.0, low_open=True, error=ProfileError)
+
+
+def _finite(key, v):
+    return check_number(key, v, error=ProfileError)
+
+
+def _string(key, v):
+    if not isinstance(v, str) or not v.strip():
+        raise ProfileError(f"{key} = {v!r}: expected a non-empty string")
+    return v
+
+
+def _boolean(key, v):
+    return check_boolean(key, v, error=ProfileError)
+
+
+def _number_list(key, v):
+    if not isinstance(v, (list, tuple)):
+        raise ProfileError(f"{key} = {v!r}: expected a list of numbers")
+    return tuple(check_number(f"{key}[{k}]", x, error=ProfileError) for k, x in enumerate(v))
+
+
+# ---------------------------------------------------------------------------
+# profiles
+# ---------------------------------------------------------------------------
+
+
+class Profile:
+    """Base class of actuator motion profiles (subclasses are frozen dataclasses).
+
+    Subclasses set ``kind`` and implement :meth:`position`; they override
+    :meth:`breakpoints` if any derivative of l jumps.
+
+    Examples
+    --------
+    >>> p = SineProfile(amplitude=0.01, frequency=0.5)
+    >>> l, v, a = p.function()(0.0)
+    >>> round(float(v), 6)   # 0.01 * pi
+    0.031416
+    """
+
+    kind: ClassVar[str] = ""
+    #: config key -> its check; defaults are the dataclass fields' own
+    checks: ClassVar[dict] = {}
+
+    def position(self, t: ca.SX) -> ca.SX:
+        """Actuator position l(t) in m as a scalar CasADi expression of ``t``."""
+        raise NotImplementedError
+
+    def breakpoints(self, t_end: float) -> tuple[float, ...]:
+        """Times in (0, t_end) where the acceleration or a higher derivative jumps."""
+        return ()
+
+    def config(self) -> dict:
+        """Config dict that :func:`profile_from_config` turns back into this profile."""
+        out = {"kind": self.kind}
+        out.update({k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()})
+        return out
+
+    def describe(self) -> dict:
+        """JSON-able description for result metadata (the config plus derived facts)."""
+        return self.config()
+
+    def function(self) -> ca.Function:
+        """CasADi function ``t -> (l, v, a)`` for this profile alone."""
+        t = ca.SX.sym("t")
+        l = ca.SX(self.position(t))
+        v = ca.jacobian(l, t)
+        a = ca.jacobian(v, t)
+        return ca.Function(f"profile_{self.kind}", [t], [l, v, a], ["t"], ["l", "v", "a"])
+
+
+def _inside(times, t_end: float) -> tuple[float, ...]:
+    return tuple(sorted({float(x) for x in times if 0.0 < x < t_end}))
+
+
+@dataclass(frozen=True)
+class PaperProfile(Profile):
+    """The paper's profile: a constant-jerk start, then a sine (docs/model.md section 8).
+
+    For t < Ts: l = J t^3 / 6 with J = 2 A omega / Ts^2 and omega = 2 pi f;
+    for t >= Ts: l = J Ts^3 / 6 + A sin(omega (t - Ts)). Position and velocity
+    are continuous at Ts; the acceleration jumps from J Ts to 0 there.
+
+    Parameters
+    ----------
+    amplitude : float
+        A, m.
+    frequency : float
+        f, Hz (> 0).
+    t_start : float
+        Ts, s (> 0).
+
+    Examples
+    --------
+    >>> p = PaperProfile()
+    >>> p.breakpoints(20.0)
+    (1.0,)
+    >>> round(p.jerk, 6)     # 2 * 0.2 * 2 pi * 0.1 / 1^2
+    0.251327
+    """
+
+    kind: ClassVar[str] = "paper"
+    checks: ClassVar[dict] = {"amplitude": _finite, "frequency": _positive, "t_start": _positive}
+    amplitude: float = 0.2
+    frequency: float = 0.1
+    t_start: float = 1.0
+
+    @property
+    def omega(self) -> float:
+        return 2.0 * math.pi * self.frequency
+
+    @property
+    def jerk(self) -> float:
+        """Constant jerk J of the start phase, m/s^3."""
+        return 2.0 * self.amplitude * self.omega / self.t_start**2
+
+    def position(self, t):
+        ts, jerk = self.t_start, self.jerk
+        start = jerk * t**3 / 6.0
+        swing = jerk * ts**3 / 6.0 + self.amplitude * ca.sin(self.omega * (t - ts))
+        return ca.if_else(t < ts, start, swing)
+
+    def breakpoints(self, t_end):
+        return _inside([self.t_start], t_end)
+
+    def describe(self):
+        return self.config() | {"jerk": self.jerk, "acceleration_jump": -self.jerk * self.t_start}
+
+
+@dataclass(frozen=True)
+class SineProfile(Profile):
+    """l = offset + A sin(2 pi f t + phase).
+
+    Examples
+    --------
+    >>> round(float(SineProfile(amplitude=0.01, frequency=0.5).function()(0.5)[0]), 12)  # 0.01 sin(pi/2)
+    0.01
+    """
+
+    kind: ClassVar[str] = "sine"
+    checks: ClassVar[dict] = {"amplitude": _finite, "frequency": _positive, "phase": _finite, "offset": _finite}
+    amplitude: float
+    frequency: float
+    phase: float = 0.0
+    offset: float = 0.0
+
+    def position(self, t):
+        return self.offset + self.amplitude * ca.sin(2.0 * math.pi * self.frequency * t + self.phase)
+
+
+@dataclass(frozen=True)
+class ConstantProfile(Profile):
+    """l = value for all t (an actuator held still).
+
+    Examples
+    --------
+    >>> float(ConstantProfile(0.05).function()(3.0)[0])
+    0.05
+    """
+
+    kind: ClassVar[str] = "constant"
+    checks: ClassVar[dict] = {"value": _finite}
+    value: float = 0.0
+
+    def position(self, t):
+        # `0 * t` keeps the expression a function of t, so jacobian has the right shape
+        return self.value + 0.0 * t
+
+
+@dataclass(frozen=True)
+class SmoothStepProfile(Profile):
+    """A C2 step of ``height`` between t0 and t0 + duration.
+
+    l = 0 for t <= t0, l = height for t >= t0 + duration, and in between the
+    quintic smoothstep height * (10 s^3 - 15 s^4 + 6 s^5), s = (t - t0) /
+    duration, whose velocity and acceleration vanish at both ends. The jerk
+    jumps at both ends, which are the breakpoints.
+
+    Examples
+    --------
+    >>> p = SmoothStepProfile(height=0.1, t0=1.0, duration=2.0)
+    >>> float(p.function()(2.0)[0])
+    0.05
+    >>> p.breakpoints(10.0)
+    (1.0, 3.0)
+    """
+
+    kind: ClassVar[str] = "smooth_step"
+    checks: ClassVar[dict] = {"height": _finite, "t0": _finite, "duration": _positive}
+    height: float
+    t0: float
+    duration: float
+
+    def position(self, t):
+        s = (t - self.t0) / self.duration
+        ramp = self.height * s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
+        return ca.if_else(t <= self.t0, 0.0 * t, ca.if_else(t >= self.t0 + self.duration, self.height + 0.0 * t, ramp))
+
+    def breakpoints(self, t_end):
+        return _inside([self.t0, self.t0 + self.duration], t_end)
+
+
+@dataclass(frozen=True)
+class TableProfile(Profile):
+    """Tabulated l(t) interpolated by a C2 cubic spline.
+
+    Interpolation: ``ca.interpolant(..., "bspline", ...)`` with its default
+    not-a-knot algorithm, i.e. the cubic spline through every table point
+    that is C2 (continuous velocity and acceleration) and whose third
+    derivative is also continuous at the second and second-to-last points;
+    a cubic polynomial is reproduced exactly. Outside [t_first, t_last] the
+    end values are held: l is constant there and v = a = 0, so v and a jump
+    at the table ends unless the table starts/ends at rest (end the table
+    with a few flat rows, or start it at t = 0 and run past its end only if
+    it ends at rest).
+
+    Breakpoints: the table ends (v, a may jump) and, with
+    ``knot_breakpoints`` (default true), every interior point where the
+    spline's third derivative jumps (all but the first two and last two).
+
+    Parameters
+    ----------
+    t, l : tuple of float
+        The table, t strictly increasing, at least 4 rows.
+    file : str
+        Source file (for metadata only).
+    knot_breakpoints : bool
+        Report the spline knots as breakpoints; turn off for long tables
+        where restarting the integrator at every row would cost too much.
+
+    Examples
+    --------
+    >>> p = TableProfile(t=(0.0, 1.0, 2.0, 3.0), l=(0.0, 1.0, 8.0, 27.0))
+    >>> round(float(p.function()(1.5)[0]), 12)    # t^3 is reproduced
+    3.375
+    """
+
+    kind: ClassVar[str] = "table"
+    checks: ClassVar[dict] = {"file": _string, "knot_breakpoints": _boolean}
+    t: tuple
+    l: tuple
+    file: str = field(default="", metadata={"required": True})
+    knot_breakpoints: bool = True
+
+    def __post_init__(self):
+        if len(self.t) != len(self.l) or len(self.t) < 4:
+            raise ProfileError(f"table {self.file!r}: needs at least 4 rows of (t, l), got {len(self.t)}")
+        if np.any(np.diff(np.asarray(self.t, float)) <= 0):
+            raise ProfileError(f"table {self.file!r}: column t must be strictly increasing")
+
+    def position(self, t):
+        tg = [float(x) for x in self.t]
+        spline = ca.interpolant("table", "bspline", [tg], [float(x) for x in self.l])
+        inside = spline(t)
+        # CasADi's B-spline is 0 outside its grid; hold the end values instead
+        return ca.if_else(t < tg[0], self.l[0] + 0.0 * t, ca.if_else(t > tg[-1], self.l[-1] + 0.0 * t, inside))
+
+    def breakpoints(self, t_end):
+        times = [self.t[0], self.t[-1]]
+        if self.knot_breakpoints:
+            times += list(self.t[2:-2])
+        return _inside(times, t_end)
+
+    def config(self):
+        return {"kind": self.kind, "file": self.file, "knot_breakpoints": self.knot_breakpoints}
+
+    def describe(self):
+        return self.config() | {
+            "rows": len(self.t),
+            "t_first": float(self.t[0]),
+            "t_last": float(self.t[-1]),
+            "interpolation": "cubic spline, not-a-knot (casadi bspline); end values held",
+        }
+
+
+@dataclass(frozen=True)
+class ExpressionProfile(Profile):
+    """l(t) given as a formula string in ``t``, evaluated in a closed namespace.
+
+    Allowed: numbers, t, pi, e, + - * / **, single comparisons (for
+    ``if_else``), and sin, cos, tan, exp, log, sqrt, tanh, fabs/abs, fmin,
+    fmax, if_else. Attribute access, other names, keyword arguments and
+    anything containing ``__`` are rejected before evaluation; evaluation
+    itself runs with empty ``__builtins__``. l, v and a must be finite at
+    t = 0.
+
+    Examples
+    --------
+    >>> p = ExpressionProfile(expr="0.01*sin(pi*t)")
+    >>> round(float(p.function()(0.5)[0]), 6)
+    0.01
+    """
+
+    kind: ClassVar[str] = "expression"
+    checks: ClassVar[dict] = {"expr": _string, "breakpoints": _number_list}
+    expr: str
+    breakpoints_: tuple = field(default=(), metadata={"key": "breakpoints"})
+
+    def __post_init__(self):
+        parse_expression(self.expr, "expr")
+        l, v, a = (float(x) for x in self.function()(0.0))
+        if not all(math.isfinite(x) for x in (l, v, a)):
+            raise ProfileError(f"expr = {self.expr!r}: l, v, a at t = 0 are {l}, {v}, {a}; they must be finite")
+
+    def position(self, t):
+        value = evaluate_expression(self.expr, t, "expr")
+        value = ca.SX(value) if is_number(value) else value
+        if value.shape != (1, 1):
+            raise ProfileError(f"expr = {self.expr!r}: must be a scalar expression, got shape {value.shape}")
+        return value + 0.0 * t
+
+    def breakpoints(self, t_end):
+        return _inside(self.breakpoints_, t_end)
+
+    def config(self):
+        return {"kind": self.kind, "expr": self.expr, "breakpoints": [float(x) for x in self.breakpoints_]}
+
+
+# ---------------------------------------------------------------------------
+# config -> profile
+# ---------------------------------------------------------------------------
+
+REQUIRED = object()
+
+
+def _config_keys(cls: type[Profile]) -> dict[str, tuple]:
+    """key -> (default or REQUIRED, check) of a profile class's config, from its fields: one source of defaults."""
+    out = {}
+    for f in fields(cls):
+        key = f.metadata.get("key", f.name)
+        if key in cls.checks:
+            required = f.default is MISSING or f.metadata.get("required", False)
+            out[key] = (REQUIRED if required else f.default, cls.checks[key])
+    return out
+
+
+KINDS: dict[str, type[Profile]] = {
+    cls.kind: cls
+    for cls in (PaperProfile, SineProfile, ConstantProfile, SmoothStepProfile, TableProfile, ExpressionProfile)
+}
+#: per kind: key -> (default, check)
+PROFILE_KEYS: dict[str, dict[str, tuple]] = {kind: _config_keys(cls) for kind, cls in KINDS.items()}
+
+#: numeric profile keys, the ones a flat `--set amplitude=...` may address
+NUMERIC_PROFILE_KEYS = tuple(
+    sorted({k for keys in PROFILE_KEYS.values() for k, (_, chk) in keys.items() if chk in (_finite, _positive)})
+)
+
+# the short names of the public API: cableswing.profiles.Sine(amplitude=0.05, frequency=0.5)
+Paper, Sine, Constant, SmoothStep, Table, Expression = KINDS.values()
+
+
+def profile_from_config(cfg: Mapping[str, Any], base_dir: Path | None = None, *, key_prefix: str = "") -> Profile:
+    """Build a :class:`Profile` from a config dict with key ``kind``.
+
+    Parameters
+    ----------
+    cfg : mapping
+        ``{"kind": ..., **parameters}``; see :data:`PROFILE_KEYS` for the
+        keys of each kind and their defaults.
+    base_dir : Path, optional
+        Directory that a relative ``table`` ``file`` is resolved against
+        (default: the current directory).
+    key_prefix : str
+        Prefix for key names in error messages, e.g. ``"actuators.A"``.
+
+    Raises
+    ------
+    ProfileError
+        Unknown kind or key, missing required key, wrong type, non-finite
+        or out-of-range value, unreadable table.
+
+    Examples
+    --------
+    >>> profile_from_config({"kind": "paper", "amplitude": 0.3})
+    PaperProfile(amplitude=0.3, frequency=0.1, t_start=1.0)
+    """
+    if not isinstance(cfg, Mapping):
+        raise ProfileError(f"{key_prefix or 'profile'} = {cfg!r}: expected a table with key 'kind'")
+    kind = cfg.get("kind", REQUIRED)
+    if kind is REQUIRED or kind not in PROFILE_KEYS:
+        got = "missing" if kind is REQUIRED else f"= {kind!r}"
+        raise ProfileError(f"{join_key(key_prefix, 'kind')} {got}: allowed kinds are {', '.join(PROFILE_KEYS)}")
+    values = _check_profile_keys(kind, cfg, key_prefix)
+    if kind == "table":
+        return _table_profile(values, base_dir, key_prefix)
+    if kind == "expression":
+        return _expression_profile(values, key_prefix)
+    return KINDS[kind](**values)
+
+
+def _check_profile_keys(kind: str, cfg: Mapping, key_prefix: str) -> dict:
+    spec = PROFILE_KEYS[kind]
+    for key in cfg:
+        if key != "kind" and key not in spec:
+            raise ProfileError(
+                unknown_key_message(join_key(key_prefix, key), ["kind", *spec]) + f" (for kind = {kind!r})"
+            )
+    values = {}
+    for key, (default, check) in spec.items():
+        full = join_key(key_prefix, key)
+        if key not in cfg:
+            if default is REQUIRED:
+                raise ProfileError(
+                    f"{full} is missing: kind {kind!r} needs "
+                    f"{', '.join(k for k, (d, _) in spec.items() if d is REQUIRED)}"
+                )
+            values[key] = default
+        else:
+            values[key] = check(full, cfg[key])
+    return values
+
+
+def _table_profile(values: dict, base_dir: Path | None, key_prefix: str) -> TableProfile:
+    key = join_key(key_prefix, "file")
+    path = Path(values["file"]).expanduser()
+    if not path.is_absolute():
+        path = (Path(base_dir) if base_dir is not None else Path.cwd()) / path
+    path = path.resolve()
+    t, l = read_table(path, key)
+    try:
+        return TableProfile(t=t, l=l, file=str(path), knot_breakpoints=values["knot_breakpoints"])
+    except ProfileError as exc:
+        raise ProfileError(f"{key}: {exc}") from None
+
+
+def _expression_profile(values: dict, key_prefix: str) -> ExpressionProfile:
+    try:
+        return ExpressionProfile(expr=values["expr"], breakpoints_=values["breakpoints"])
+    except ProfileError as exc:
+        # the profile names the key as bare `expr`; put it in context
+        msg = str(exc)
+        raise ProfileError(join_key(key_prefix, msg) if key_prefix and msg.startswith("expr") else msg) from None

@@ -1,0 +1,101 @@
+"""The ``[solver]`` and ``[output]`` sections: integrator settings and where results go, with their defaults.
+
+:class:`SolverSection` is also what the integrators take: the settings a
+scenario file can hold are exactly the ones that reach CVODES and IDAS.
+
+Examples
+--------
+>>> try:
+...     resolve_solver({"rtoll": 1e-8}, t_end=20.0, constraint="linear")
+... except ScenarioError as exc:
+...     print(str(exc).split(";")[0])
+unknown key 'solver.rtoll'
+>>> resolve_solver({"rtol": 1e-8}, t_end=20.0, constraint="linear").rtol
+1e-08
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from .checks import (
+    ScenarioError,
+    check_boolean,
+    check_choice,
+    check_integer,
+    check_keys,
+    check_number,
+    check_string,
+    check_table,
+)
+from .model_section import section_defaults
+
+METHODS = ("ode", "dae")
+STARTS = ("impulsive", "translate")
+ON_SLACK = ("error", "record")
+SCHEMES = ("auto", "bdf", "adams")
+
+
+@dataclass(frozen=True)
+class SolverSection:
+    """How to integrate: path, tolerances, output step, start, and what to do when a cable goes slack."""
+
+    method: str = "ode"  # "ode": CVODES on the reduced ODE; "dae": IDAS on the index-1 DAE
+    rtol: float = 1e-6
+    atol: float = 1e-9
+    dt: float = 0.01  # s, output step
+    start: str = "impulsive"  # "impulsive" | "translate" (docs/model.md section 7)
+    on_slack: str = "error"  # "error" | "record"
+    max_steps: int = 100000  # per output interval
+    max_step: float = 0.0  # s, largest step the integrator may take; 0: no limit
+    scheme: str = "auto"  # CVODES: "bdf" | "adams" | "auto" (adams when eta = 0, else bdf)
+    compiled: bool = True  # evaluate the reduced ODE from compiled C
+    baumgarte_w: float = 20.0  # 1/s, DAE: natural frequency of Baumgarte's constraint stabilisation
+    baumgarte_zeta: float = 1.0  # DAE: its damping ratio
+
+
+@dataclass(frozen=True)
+class OutputSection:
+    """Where results go (``dir``; default results/<name>) and whether plots are made."""
+
+    dir: str | None = None
+    plots: bool = True
+
+
+def resolve_solver(raw: Mapping, t_end: float, constraint: str) -> SolverSection:
+    """The ``[solver]`` table, checked against ``t_end`` and the constraint variant, defaults filled in."""
+    defaults = section_defaults(SolverSection)
+    check_keys("solver", check_table("solver", raw), defaults)
+    cfg = {**defaults, **raw}
+    out = SolverSection(
+        method=check_choice("solver.method", cfg["method"], METHODS),
+        rtol=check_number("solver.rtol", cfg["rtol"], low=0.0, high=1.0, low_open=True, high_open=True),
+        atol=check_number("solver.atol", cfg["atol"], low=0.0, low_open=True),
+        dt=check_number("solver.dt", cfg["dt"], low=0.0, high=t_end, low_open=True),
+        start=check_choice("solver.start", cfg["start"], STARTS),
+        on_slack=check_choice("solver.on_slack", cfg["on_slack"], ON_SLACK),
+        max_steps=check_integer("solver.max_steps", cfg["max_steps"]),
+        max_step=check_number("solver.max_step", cfg["max_step"], low=0.0),
+        scheme=check_choice("solver.scheme", cfg["scheme"], SCHEMES),
+        compiled=check_boolean("solver.compiled", cfg["compiled"]),
+        baumgarte_w=check_number("solver.baumgarte_w", cfg["baumgarte_w"], low=0.0, low_open=True),
+        baumgarte_zeta=check_number("solver.baumgarte_zeta", cfg["baumgarte_zeta"], low=0.0, low_open=True),
+    )
+    if out.method == "ode" and constraint == "exact":
+        raise ScenarioError(
+            "solver.method = 'ode' needs model.constraint = 'linear': the exact constraint has no "
+            "ODE reduction (docs/model.md section 6); set solver.method = 'dae'"
+        )
+    return out
+
+
+def resolve_output(raw: Mapping, name: str) -> OutputSection:
+    """The ``[output]`` table; ``dir`` defaults to results/<name>."""
+    defaults = section_defaults(OutputSection)
+    check_keys("output", check_table("output", raw), defaults)
+    cfg = {**defaults, **raw}
+    directory = f"results/{name}" if cfg["dir"] is None else check_string("output.dir", cfg["dir"])
+    if not directory.strip():
+        raise ScenarioError("output.dir = '': expected a directory path")
+    return OutputSection(dir=directory, plots=check_boolean("output.plots", cfg["plots"]))

@@ -1,0 +1,77 @@
+"""The DAE path: IDAS on the index-1 DAE of either constraint variant (docs/model.md section 6).
+
+x = (q, qd), z = (qdd, lam) with M qdd - Q - G^T lam = 0 and
+G qdd + gamma + 2 zeta w g_dot + w^2 g = 0 (Baumgarte's stabilisation of the
+position and velocity constraints; w and zeta are solver settings). Kept
+beside the reduced ODE to cross-check the reduction; the only path for the
+exact constraints.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..config.sections import SolverSection
+from .initial_state import consistent_accelerations
+from .integration_loop import Trajectory, check_slack, output_segments, run_chunks
+from .model import Model
+
+
+def _sym_inputs(model: Model):
+    return ca.SX.sym("t"), ca.SX.sym("p", len(model.p_names))
+
+
+def power_function(model: Model, actuation: ca.Function) -> ca.Function:
+    """(t, q, qd, qdd, lam, p) -> (sum_i F_i v_i, 2 D): integrated as quadratures for the energy balance."""
+    t, p = _sym_inputs(model)
+    q, qd, qdd = (ca.SX.sym(k, model.n_q) for k in ("q", "qd", "qdd"))
+    lam = ca.SX.sym("lam", model.m)
+    l, v, a = actuation(t)
+    force = model["actuator_force"](q, qd, l, v, a, p, qdd, lam)
+    D = model["dissipation"](q, qd, l, v, a, p)
+    return ca.Function("power", [t, q, qd, qdd, lam, p], [ca.vertcat(ca.dot(force, v), 2 * D)])
+
+
+def dae_problem(model: Model, actuation: ca.Function, opts: SolverSection):
+    tau, t0, p = ca.SX.sym("tau"), ca.SX.sym("t0"), ca.SX.sym("p", len(model.p_names))
+    t = tau + t0  # chunk-local integrator time, as in the ODE
+    n, m = model.n_q, model.m
+    q, qd = ca.SX.sym("q", n), ca.SX.sym("qd", n)
+    qdd, lam = ca.SX.sym("qdd", n), ca.SX.sym("lam", m)
+    l, v, a = actuation(t)
+    args = (q, qd, l, v, a, p)
+    M, Q = model["mass_matrix"](*args), model["generalized_forces"](*args)
+    G, gamma = model["constraint_jacobian"](*args), model["constraint_acceleration_bias"](*args)
+    g, g_dot = model["constraint"](*args), model["constraint_rate"](*args)
+    w, zeta = opts.baumgarte_w, opts.baumgarte_zeta
+    alg = ca.vertcat(M @ qdd - Q - G.T @ lam, G @ qdd + gamma + 2 * zeta * w * g_dot + w**2 * g)
+    quad = power_function(model, actuation)(t, q, qd, qdd, lam, p)
+    return {
+        "t": tau,
+        "x": ca.vertcat(q, qd),
+        "z": ca.vertcat(qdd, lam),
+        "p": ca.vertcat(p, t0),
+        "ode": ca.vertcat(qd, qdd),
+        "alg": alg,
+        "quad": quad,
+    }
+
+
+def integrate_dae(
+    model: Model, p, actuation: ca.Function, breaks, t_end: float, q0, qd0, opts: SolverSection, progress=None
+) -> Trajectory:
+    dae = dae_problem(model, actuation, opts)
+    x0 = np.concatenate([q0, qd0])
+    grid, segs = output_segments(t_end, opts.dt, breaks)
+    n = model.n_q
+
+    def restart(t, x):
+        l, v, a = (np.asarray(y).ravel() for y in actuation(t))
+        qdd, lam = consistent_accelerations(model, p, x[:n], x[n:], l, v, a)
+        return np.concatenate([qdd, lam]), np.concatenate([x[n:], qdd])
+
+    X, Z, wall, steps, stats = run_chunks("idas", dae, x0, p, grid, segs, opts, progress, restart)
+    tr = Trajectory(grid, X[:, :n], X[:, n:], Z[:, :n], Z[:, n:], wall, steps, "dae", stats, stats.pop("work"))
+    check_slack(tr, opts.on_slack)
+    return tr

@@ -1,0 +1,82 @@
+"""The state at t = 0: consistent velocities and accelerations (docs/model.md section 7).
+
+The start is the static equilibrium at l(0) (:mod:`cableswing.core.statics`);
+:func:`initial_velocities` adds velocities that satisfy the velocity
+constraint G qd + dg/dl v(0) = 0, and :func:`consistent_accelerations` the
+accelerations and tensions of a state.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..config.sections import STARTS
+from .model import Model
+from .statics import StaticState, static_equilibrium
+
+
+def consistent_accelerations(model: Model, p, q, qd, l, v, a):
+    """qdd and lam of M qdd = Q + G^T lam, G qdd + gamma = 0 at one state."""
+    args = (q, qd, l, v, a, p)
+    M = np.asarray(model["mass_matrix"](*args))
+    Q = np.asarray(model["generalized_forces"](*args)).ravel()
+    G = np.asarray(model["constraint_jacobian"](*args))
+    gamma = np.asarray(model["constraint_acceleration_bias"](*args)).ravel()
+    m = model.m
+    K = np.block([[M, -G.T], [G, np.zeros((m, m))]])
+    sol = np.linalg.solve(K, np.concatenate([Q, -gamma]))
+    return sol[: model.n_q], sol[model.n_q :]
+
+
+def impulsive_velocities(model: Model, q0, l0, v0, p):
+    """qd of least kinetic energy with G qd + dg/dl v = 0: [M G^T; G 0] [qd; mu] = [0; b], b = -g_dot(qd = 0).
+
+    Works on numbers and on CasADi expressions alike (sensitivities differentiate it).
+    """
+    n, m = model.n_q, model.m
+    zq, zm = ca.DM.zeros(n), ca.DM.zeros(m)
+    G = model["constraint_jacobian"](q0, zq, l0, v0, zm, p)
+    b = -model["constraint_rate"](q0, zq, l0, v0, zm, p)
+    M = model["mass_matrix"](q0, zq, l0, v0, zm, p)
+    K = ca.vertcat(ca.horzcat(M, G.T), ca.horzcat(G, ca.DM.zeros(m, m)))
+    return ca.solve(K, ca.vertcat(zq, b))[:n]
+
+
+def initial_velocities(model: Model, p, q0, l0, v0, start: str = "impulsive") -> np.ndarray:
+    """Velocities consistent with G qd + dg/dl v(0) = 0 (docs/model.md section 7).
+
+    ``impulsive``: those of least kinetic energy (the state just after an
+    impulsive start from rest); ``translate``: cables at constant strain
+    (modal rates zero) and the platform moving with the actuators.
+    """
+    if start not in STARTS:
+        raise ValueError(f"solver.start must be one of {STARTS}, got {start!r}")
+    n, m = model.n_q, model.m
+    zq = np.zeros(n)
+    zm = np.zeros(m)
+    G = np.asarray(model["constraint_jacobian"](q0, zq, l0, v0, zm, p))
+    b = -np.asarray(model["constraint_rate"](q0, zq, l0, v0, zm, p)).ravel()  # G qd = b
+    if not np.any(b):
+        return zq
+    if start == "impulsive":
+        return np.asarray(impulsive_velocities(model, q0, l0, v0, p)).ravel()
+    Gp = G[:, -6:]
+    pose_d, *_ = np.linalg.lstsq(Gp, b, rcond=None)
+    if np.linalg.norm(Gp @ pose_d - b) > 1e-9 * np.linalg.norm(b):
+        raise ValueError(
+            "start = 'translate' is inconsistent for this actuation: the platform cannot move with "
+            f"actuator rates v(0) = {np.round(v0, 6).tolist()} m/s without stretching the cables; "
+            "use start = 'impulsive'"
+        )
+    qd = zq.copy()
+    qd[-6:] = pose_d
+    return qd
+
+
+def initial_state(model: Model, p, act: ca.Function, start: str) -> tuple[StaticState, np.ndarray]:
+    """The static equilibrium at l(0) and the start velocities of ``start``."""
+    l0, v0, _ = (np.asarray(x).ravel() for x in act(0.0))
+    st = static_equilibrium(model, p, l0)
+    qd0 = initial_velocities(model, p, st.q, l0, v0, start)
+    return st, qd0

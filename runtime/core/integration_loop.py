@@ -1,0 +1,172 @@
+"""The one chunked integration loop, shared by every path: output grid, chunks, integrator options, failures.
+
+Integration stops and restarts at every break point of the actuation, and
+otherwise in chunks of at most 5 s of simulated time (for the progress bar);
+equal chunks share one integrator object. :func:`chunk_integrators` is the
+loop's skeleton, used as it is by :func:`run_chunks` (numbers) and by the
+sensitivity graph (CasADi expressions); CVODES and IDAS options come from
+:func:`integrator_options` alone.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..config.sections import SolverSection
+
+
+class SolverError(RuntimeError):
+    """The integrator failed; the message says when and why."""
+
+
+class SlackCableError(RuntimeError):
+    """A cable tension went negative: the model (taut cables) no longer holds."""
+
+
+@dataclass
+class Trajectory:
+    time: np.ndarray
+    q: np.ndarray  # (K, n_q)
+    qd: np.ndarray
+    qdd: np.ndarray
+    tension: np.ndarray  # (K, m)
+    wall_s: float
+    n_steps: int
+    method: str
+    stats: dict = field(default_factory=dict)
+    #: (K, 2): int_0^t sum_i F_i v_i dt [J] and int_0^t 2 D dt [J], integrated with the states
+    work: np.ndarray | None = None
+
+
+def output_segments(t_end: float, dt: float, breaks, chunk: float = 5.0):
+    """Output grid, and chunks (start, local output times) that end at every break point.
+
+    Chunks are at most ``chunk`` long so that progress can be shown; chunks of
+    equal length share one integrator. Every restart costs steps (the multistep
+    method starts again at order 1): paper-swing, eta = 1e-4 s, takes 25029 steps
+    in 1 s chunks, 22356 in 5 s chunks and 20232 in one.
+    """
+    grid = np.round(np.arange(0.0, t_end + 0.5 * dt, dt), 12)
+    t_last = float(grid[-1])
+    cuts = set(np.round(np.arange(0.0, t_last, chunk), 12)) | {round(b, 12) for b in breaks if 0 < b < t_last}
+    cuts = sorted(cuts | {t_last})
+    segs = []
+    for t0, t1 in zip(cuts[:-1], cuts[1:]):
+        inner = grid[(grid > t0 + 1e-12) & (grid < t1 - 1e-12)]
+        segs.append((t0, np.round(np.concatenate([inner, [t1]]) - t0, 12)))
+    return grid, segs
+
+
+def integrator_options(opts: SolverSection, kind: str, scheme: str | None = None) -> dict:
+    out = {"reltol": opts.rtol, "abstol": opts.atol, "max_num_steps": opts.max_steps}
+    if opts.max_step > 0:
+        out["max_step_size"] = opts.max_step
+    if kind == "cvodes" and scheme == "adams":
+        out.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
+    elif kind == "cvodes":
+        # the Newton matrix I - gamma J is dense (Mr^-1 couples every reduced coordinate): LAPACK's dense LU
+        # factorises it in 0.6 of CSparse's time (measured, paper-swing n = 10, eta = 1e-4 s)
+        out.update(linear_multistep_method="bdf", linear_solver="lapacklu")
+    if kind == "idas":
+        # qdd and lam are functions of (q, qd) (index 1); holding them to the error test as well fails
+        # Newton's convergence or takes too many steps at tight tolerances (measured: IDA_CONV_FAIL at
+        # rtol 1e-10 on paper-swing n = 10), while controlling only (q, qd) gives tensions within 7e-8
+        out["suppress_algebraic"] = True
+    return out
+
+
+def chunk_integrators(
+    kind: str, dae: dict, segs, opts: SolverSection, scheme: str | None = None, name: str = "chunk"
+) -> Iterator[tuple[float, np.ndarray, ca.Function]]:
+    """(t0, local output times, integrator) per chunk; chunks of equal length share one integrator."""
+    cache: dict[tuple, ca.Function] = {}
+    for t0, tout in segs:
+        key = tuple(tout)
+        if key not in cache:
+            cache[key] = ca.integrator(name, kind, dae, 0.0, list(tout), integrator_options(opts, kind, scheme))
+        yield t0, tout, cache[key]
+
+
+def on_grid(t0: float, tout: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Which of a chunk's output times are output-grid samples (the others are break points)."""
+    return np.isin(np.round(tout + t0, 12), grid)
+
+
+def _call_chunk(F, kind, dae, tout, opts, args, xdot):
+    """One chunk; IDAS's consistency search (IDACalcIC) can fail on values that are consistent already
+    to round-off, in which case the chunk restarts from them as given. Returns the result and the
+    integrator that produced it (for its statistics)."""
+    try:
+        return F(**args), F
+    except RuntimeError as exc:
+        if kind != "idas" or "IDACalcIC" not in str(exc):
+            raise
+    given = dict(integrator_options(opts, kind), calc_ic=False, init_xdot=list(xdot))
+    G = ca.integrator("chunk_restart", kind, dae, 0.0, list(tout), given)
+    return G(**args), G
+
+
+def run_chunks(
+    kind: str, dae: dict, x0, p, grid, segs, opts: SolverSection, progress=None, restart=None, scheme: str | None = None
+):
+    """Integrate chunk by chunk; returns states (and, for the DAE, algebraic states) on the grid.
+
+    For the DAE, ``restart(t, x) -> (z, xdot)`` gives the consistent algebraic states and state
+    derivatives at t. qdd and lam jump where the actuator acceleration does, so every chunk starts from
+    them, and a chunk's last sample records them too: at a break point the output is the right-hand
+    limit, as on the ODE path.
+    """
+    x = np.asarray(x0, float)
+    xs, qs, q_off = [x], [np.zeros(2)], np.zeros(2)
+    zs = [restart(0.0, x)[0]] if restart else None
+    steps, stats, wall = 0, {}, 0.0
+    for t0, tout, F in chunk_integrators(kind, dae, segs, opts, scheme):
+        args = {"x0": x, "p": np.concatenate([p, [t0]])}
+        xdot = None
+        if restart:
+            args["z0"], xdot = restart(t0, x)
+        tic = _time.perf_counter()
+        try:
+            res, used = _call_chunk(F, kind, dae, tout, opts, args, xdot)
+        except RuntimeError as exc:
+            raise SolverError(
+                f"{kind.upper()} failed between t = {t0:g} s and t = {t0 + tout[-1]:g} s: {str(exc).splitlines()[-1]}"
+            ) from None
+        wall += _time.perf_counter() - tic
+        st = used.stats()
+        steps += int(st.get("nsteps", 0))
+        for k in ("nfevals", "nlinsetups", "netfails", "nniters"):
+            stats[k] = stats.get(k, 0) + int(st.get(k, 0))
+        X = np.asarray(res["xf"]).reshape(len(x), -1)
+        kept = on_grid(t0, tout, grid)
+        if "quad" in dae:
+            W = np.asarray(res["qf"]).reshape(2, -1) + q_off[:, None]
+            qs += list(W[:, kept].T)
+            q_off = W[:, -1]
+        xs += list(X[:, kept].T)
+        x = X[:, -1]
+        if restart:
+            Z = np.asarray(res["zf"]).reshape(-1, X.shape[1])
+            Z[:, -1] = restart(t0 + tout[-1], x)[0]
+            zs += list(Z[:, kept].T)
+        if progress is not None:
+            progress.update(float(tout[-1]))
+    if "quad" in dae:
+        stats["work"] = np.array(qs)
+    return np.array(xs), (np.array(zs) if restart else None), wall, steps, stats
+
+
+def check_slack(tr: Trajectory, on_slack: str) -> None:
+    bad = np.argwhere(tr.tension < 0)
+    if bad.size and on_slack == "error":
+        k, i = bad[0]
+        raise SlackCableError(
+            f"cable {i + 1} went slack at t = {tr.time[k]:.4g} s (tension "
+            f"{tr.tension[k, i]:.4g} N): the taut-cable model no longer holds. Reduce the "
+            "excitation, or set solver.on_slack = 'record' to record and continue"
+        )

@@ -1,0 +1,134 @@
+"""The main job in phases: a scenario in, a result Dataset out.
+
+:func:`simulate` runs the phases one after the other; each is a function of
+its own, so that the :class:`cableswing.Simulation` driver, the analyses and
+the benchmarks time or reuse one phase without re-typing the others:
+
+1. :func:`setup`: the generated model, the parameter vector, the actuation;
+2. :func:`start`: the static equilibrium at l(0) and the start velocities;
+3. :func:`run`: the integration (CVODES or IDAS, ``sc.solver``);
+4. :func:`dataset`: everything derived from the trajectory, as a Dataset.
+
+Examples
+--------
+>>> from cableswing.config.cases import load_case
+>>> ds = simulate(load_case("paper-swing").replace(n=2, t_end=0.5, eta=1e-4))
+>>> ds.tension.dims, round(float(ds.tension[0, 0]))
+(('time', 'cable'), 30000)
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import xarray as xr
+
+from ..config.actuation import Actuation
+from ..config.scenario import Scenario
+from .initial_state import initial_state
+from .integrate import integrate
+from .integration_loop import Trajectory
+from .model import Model, load_model
+from .result_dataset import build_dataset, energy_balance
+from .statics import StaticState
+
+log = logging.getLogger("cableswing")
+
+
+@dataclass
+class Setup:
+    """What every phase needs: the model, its parameter vector and the actuation (object and function)."""
+
+    scenario: Scenario
+    model: Model
+    p: np.ndarray
+    actuation: Actuation
+    act: ca.Function
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        return self.actuation.breakpoints(self.scenario.t_end)
+
+
+def setup(sc: Scenario, model: Model | None = None) -> Setup:
+    """Load the model (unless given), build p and the actuation, and check the motion keeps every sheave on cable."""
+    model = model or load_model(**sc.model_spec())
+    actuation = sc.actuation()
+    act = actuation.function()
+    grid = np.arange(0.0, sc.t_end + 0.5 * sc.solver.dt, sc.solver.dt)
+    check_sheaves_stay_on_cable(sc, np.asarray(act.map(len(grid))(grid)[0]).T)
+    return Setup(sc, model, sc.parameter_values(model.parameters), actuation, act)
+
+
+def check_sheaves_stay_on_cable(sc: Scenario, l: np.ndarray) -> None:
+    """Every sheave must touch cable material (0 < s - l < L) over the whole motion."""
+    L = sc.model.per_cable("L")
+    for i, s in enumerate(sc.model.sheave_positions()):
+        lo, hi = float(np.min(l[:, i])), float(np.max(l[:, i]))
+        if min(s) - hi <= 0 or max(s) - lo >= L[i]:
+            raise ValueError(
+                f"cable {i + 1}: the actuator moves it by l in [{lo:.4g}, {hi:.4g}] m, which "
+                f"pulls its end past a sheave (sheave_s = {s} m, L = {L[i]} m); reduce the "
+                "amplitude or move the sheaves"
+            )
+
+
+def start(s: Setup) -> tuple[StaticState, np.ndarray]:
+    """The static equilibrium at l(0) and the start velocities of ``solver.start``."""
+    return initial_state(s.model, s.p, s.act, s.scenario.solver.start)
+
+
+def _progress_bar(t_end: float, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(
+        total=t_end,
+        unit="s sim",
+        disable=not enabled,
+        leave=False,
+        mininterval=0.5,
+        bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]",
+    )
+
+
+def run(s: Setup, st: StaticState, qd0: np.ndarray, progress: bool = False) -> Trajectory:
+    """Integrate from the start to t_end; ``progress`` shows a bar of simulated time."""
+    sc, opts = s.scenario, s.scenario.solver
+    log.info(
+        "%s: %s, %s (%s), t_end = %g s, rtol = %g",
+        sc.name,
+        s.model.name,
+        opts.method.upper(),
+        "CVODES" if opts.method == "ode" else "IDAS",
+        sc.t_end,
+        opts.rtol,
+    )
+    with _progress_bar(sc.t_end, progress) as bar:
+        return integrate(s.model, s.p, s.act, s.breakpoints, sc.t_end, st.q, qd0, opts, bar)
+
+
+def dataset(s: Setup, st: StaticState, tr: Trajectory) -> xr.Dataset:
+    """The result Dataset of a trajectory, with the scenario and the energy balance in its attributes."""
+    sc = s.scenario
+    attrs = {
+        "scenario": sc.to_dict(),
+        "start": f"static equilibrium at l(0), {sc.solver.start} velocities",
+        "static_tension_N": st.tension.tolist(),
+        "actuation": s.actuation.describe(),
+        "title": f"cableswing result: {sc.name}",
+        "case": sc.name,
+    }
+    ds = build_dataset(s.model, s.p, s.act, tr, attrs)
+    ds.attrs["energy_balance"] = json.dumps(energy_balance(ds))
+    return ds
+
+
+def simulate(sc: Scenario, model: Model | None = None, progress: bool = False) -> xr.Dataset:
+    """All phases: static equilibrium at t = 0, then integrate; returns the result Dataset."""
+    s = setup(sc, model)
+    st, qd0 = start(s)
+    return dataset(s, st, run(s, st, qd0, progress))

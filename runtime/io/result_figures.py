@@ -1,0 +1,149 @@
+"""Figures of a result Dataset: the paper's Figures 6 to 9.
+
+Every function takes the result ``xarray.Dataset`` (coordinates ``time``,
+``cable``, ``mode``; variables ``tension``, ``x``..``gamma``, ``u_end``,
+``q``, ``qd``, ...), writes one PNG atomically (temp file, then
+``os.replace``) and returns its path. Rendering uses matplotlib's Agg
+canvas directly on a ``Figure``: no pyplot, no GUI, and no change to the
+global backend of whoever imports this module.
+
+Examples
+--------
+>>> import numpy as np, xarray as xr, tempfile
+>>> t = np.linspace(0, 1, 11)
+>>> ds = xr.Dataset({"tension": (("time", "cable"), np.full((11, 2), 3.0e4))},
+...                 coords={"time": t, "cable": [1, 2]}, attrs={"case": "demo"})
+>>> plot_tensions(ds, Path(tempfile.mkdtemp()) / "t.png").name
+'t.png'
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .figures import FONT, LINESTYLES, new_figure, require, save_figure, style_axes, titled
+
+
+def _per_cable(ax, ds, var: str, scale: float) -> None:
+    t = ds["time"].values
+    for k, c in enumerate(ds["cable"].values):
+        ax.plot(
+            t, ds[var].sel(cable=c).values * scale, label=f"cable {int(c)}", lw=1.6, ls=LINESTYLES[k % len(LINESTYLES)]
+        )
+
+
+def _per_cable_figure(ds, path, var: str, scale: float, ylabel: str, title: str) -> Path:
+    """One panel, one line per cable, of ``var`` times ``scale`` against time."""
+    import matplotlib
+
+    require(ds, var)
+    with matplotlib.rc_context(FONT):
+        fig, (ax,) = new_figure()
+        _per_cable(ax, ds, var, scale)
+        ax.set_xlabel("time t [s]")
+        style_axes(ax, ylabel)
+        fig.suptitle(titled(title, ds))
+        return save_figure(fig, path)
+
+
+def plot_tensions(ds, path) -> Path:
+    """Cable tensions at the platform joints vs time, kN (the paper's Figure 7)."""
+    return _per_cable_figure(ds, path, "tension", 1e-3, "tension [kN]", "Fig. 7: cable tensions")
+
+
+def plot_pose(ds, path) -> Path:
+    """Platform translations (mm) and rotations (degrees) vs time (the paper's Figure 6).
+
+    Examples
+    --------
+    >>> # see the module example
+    """
+    import matplotlib
+
+    require(ds, "x", "y", "z", "alpha", "beta", "gamma")
+    t = ds["time"].values
+    with matplotlib.rc_context(FONT):
+        fig, (ax_t, ax_r) = new_figure(2, height=7.0)
+        for k, var in enumerate(("x", "y", "z")):
+            ax_t.plot(t, ds[var].values * 1e3, label=var, lw=1.6, ls=LINESTYLES[k])
+        for k, (var, sym) in enumerate((("alpha", "\u03b1"), ("beta", "\u03b2"), ("gamma", "\u03b3"))):
+            ax_r.plot(t, np.degrees(ds[var].values), label=f"{sym} ({var})", lw=1.6, ls=LINESTYLES[k])
+        style_axes(ax_t, "translation [mm]")
+        style_axes(ax_r, "rotation [deg]")
+        ax_t.set_title("centroid translation x, y, z")
+        ax_r.set_title("roll-pitch-yaw angles")
+        ax_r.set_xlabel("time t [s]")
+        fig.suptitle(titled("Fig. 6: platform pose", ds))
+        return save_figure(fig, path)
+
+
+def plot_displacement(ds, path) -> Path:
+    """Axial displacement of each cable's platform end u_i(1, t), mm (the paper's Figure 8)."""
+    return _per_cable_figure(ds, path, "u_end", 1e3, "end displacement u(1, t) [mm]", "Fig. 8: cable end displacement")
+
+
+def _mode_label(ds, mode: str | None) -> str:
+    labels = [str(m) for m in ds["mode"].values]
+    if mode is None:
+        # q_11 in the paper is the first *sine* mode; the enriched basis puts U0 before it
+        return "U1" if "U1" in labels else labels[0]
+    if mode not in labels:
+        raise KeyError(f"mode {mode!r} is not in the result; modes are {', '.join(labels)}")
+    return mode
+
+
+def plot_phase(ds, path, *, cable: int = 1, mode: str | None = None) -> Path:
+    """Phase portrait of one modal coordinate, q vs its rate (the paper's Figure 9, q_11).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Result with ``q`` and ``qd`` over (time, cable, mode).
+    path : path-like
+        PNG to write.
+    cable : int
+        1-based cable number (default 1).
+    mode : str, optional
+        Mode label; default ``"U1"`` (the first sine mode) or the first label.
+
+    Examples
+    --------
+    >>> # see the module example
+    """
+    import matplotlib
+
+    require(ds, "q", "qd")
+    label = _mode_label(ds, mode)
+    q = ds["q"].sel(cable=cable, mode=label).values * 1e3
+    qd = ds["qd"].sel(cable=cable, mode=label).values * 1e3
+    with matplotlib.rc_context(FONT):
+        fig, (ax,) = new_figure(height=6.0)
+        ax.plot(q, qd, lw=0.9, color="tab:blue", label="trajectory")
+        ax.plot(q[:1], qd[:1], "o", color="tab:green", label=f"start t = {ds['time'].values[0]:g} s")
+        ax.plot(q[-1:], qd[-1:], "s", color="tab:red", mfc="none", ms=9, label=f"end t = {ds['time'].values[-1]:g} s")
+        ax.set_xlabel("q [mm]")
+        style_axes(ax, "dq/dt [mm/s]")
+        fig.suptitle(titled(f"Fig. 9: phase portrait of q_{cable}{label[1:]} (cable {cable}, mode {label})", ds))
+        return save_figure(fig, path)
+
+
+#: file name -> plotting function, in the order plot_all writes them
+FIGURES = {
+    "tensions.png": plot_tensions,
+    "pose.png": plot_pose,
+    "displacement.png": plot_displacement,
+    "phase_q11.png": plot_phase,
+}
+
+
+def plot_all(ds, out_dir) -> list[Path]:
+    """Write tensions.png, pose.png, displacement.png and phase_q11.png into ``out_dir``.
+
+    Examples
+    --------
+    >>> # see the module example; returns the four paths
+    """
+    out_dir = Path(out_dir)
+    return [fn(ds, out_dir / name) for name, fn in FIGURES.items()]

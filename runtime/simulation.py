@@ -1,0 +1,180 @@
+"""The simulation driver: one object per scenario, its phases, and a result that saves and plots itself.
+
+Examples
+--------
+>>> import cableswing as cs
+>>> sim = cs.Simulation(cs.load_case("paper-swing").replace(n=2, t_end=0.5, eta=1e-4), rtol=1e-7)
+>>> [round(t) for t in sim.statics().tension]
+[30000, 30000, 30000, 30000]
+>>> res = sim.run()
+>>> res.summary()["peak_roll_deg"] < 1.0
+True
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .analysis.local_sensitivity import Sensitivities, local_sensitivities
+from .analysis.modes import ModalResult, modal_analysis
+from .config.checks import ScenarioError, unknown_key_message
+from .config.scenario import Scenario
+from .config.scenario_keys import SOLVER_KEYS
+from .core import pipeline
+from .core.integration_loop import Trajectory
+from .core.model import Model, load_model
+from .core.statics import StaticState, static_equilibrium
+from .io.result_figures import plot_all
+from .io.result_folder import result_folder
+from .io.results import write_netcdf
+
+RESULT_FILE = "result.nc"
+
+
+@dataclass
+class StaticsResult:
+    """The static equilibrium at l(0): tension [N] and end displacement u_end [m] per cable, platform pose."""
+
+    model: str
+    tension: np.ndarray
+    u_end: np.ndarray
+    pose: dict[str, float]
+
+    def to_dict(self) -> dict:
+        return {
+            "model": self.model,
+            "tension": self.tension.tolist(),
+            "u_end": self.u_end.tolist(),
+            "pose": self.pose,
+            "units": {"tension": "N", "u_end": "m", "pose": "m, rad"},
+        }
+
+
+class Result:
+    """A simulation's result: ``ds`` (xarray), :meth:`summary`, :meth:`save` and :meth:`plot`."""
+
+    def __init__(self, ds: xr.Dataset, scenario: Scenario):
+        self.ds, self.scenario = ds, scenario
+
+    def summary(self) -> dict:
+        """Static and extreme tensions per cable, peak angles, cost: what the CLI's closing lines print."""
+        ds = self.ds
+        t = ds.tension.values
+        return {
+            "model": ds.attrs["model"],
+            "method": ds.attrs["method"],
+            "static_tension_N": json.loads(ds.attrs["static_tension_N"]),
+            "tension_min_N": t.min(0).tolist(),
+            "tension_max_N": t.max(0).tolist(),
+            "peak_roll_deg": float(np.degrees(np.abs(ds.alpha.values).max())),
+            "peak_pitch_deg": float(np.degrees(np.abs(ds.beta.values).max())),
+            "solve_wall_s": float(ds.attrs["solve_wall_s"]),
+            "n_steps": int(ds.attrs["n_steps"]),
+            "energy_balance": json.loads(ds.attrs["energy_balance"]),
+        }
+
+    def plot(self, folder: str | Path) -> list[Path]:
+        """tensions.png, pose.png, displacement.png and phase_q11.png in ``folder``."""
+        return plot_all(self.ds, Path(folder))
+
+    def save(self, folder: str | Path | None = None, plots: bool | None = None) -> list[Path]:
+        """``result.nc`` (and the plots) as one folder: it appears whole or not at all, replacing the old one.
+
+        ``folder`` defaults to the scenario's ``output.dir``, ``plots`` to its ``output.plots``.
+        """
+        folder = Path(folder or self.scenario.output.dir)
+        plots = self.scenario.output.plots if plots is None else plots
+        with result_folder(folder) as tmp:
+            names = [write_netcdf(self.ds, tmp / RESULT_FILE).name]
+            names += [p.name for p in (self.plot(tmp) if plots else [])]
+        return [folder / name for name in names]
+
+
+class Simulation:
+    """One scenario's simulation, in phases: setup, statics, integrate, outputs (all four: :meth:`run`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        What to simulate.
+    model : Model, optional
+        The generated model, if already loaded (studies load it once per process).
+    **solver
+        Solver settings that override the scenario's (``rtol=1e-8``, ``method="dae"``, ...).
+    """
+
+    def __init__(self, scenario: Scenario, model: Model | None = None, **solver):
+        unknown = [k for k in solver if k not in SOLVER_KEYS]
+        if unknown:
+            raise ScenarioError(unknown_key_message(f"solver.{unknown[0]}", SOLVER_KEYS))
+        self.scenario = scenario.replace(**{f"solver.{k}": v for k, v in solver.items()}) if solver else scenario
+        self._model = model
+
+    @cached_property
+    def model(self) -> Model:
+        return self._model or load_model(**self.scenario.model_spec())
+
+    @cached_property
+    def setup(self) -> pipeline.Setup:
+        """The model, the parameter vector and the actuation (computed once)."""
+        return pipeline.setup(self.scenario, self.model)
+
+    def statics(self) -> StaticsResult:
+        """The static equilibrium at the actuators' start positions."""
+        s = self.setup
+        l0 = np.asarray(s.act(0.0)[0]).ravel()
+        st = static_equilibrium(s.model, s.p, l0)
+        z = np.zeros(s.model.n_q)
+        u_end = np.asarray(s.model["cable_end_displacement"](st.q, z, l0, 0 * l0, 0 * l0, s.p)).ravel()
+        pose = {k: float(st.q[s.model.q_names.index(k)]) for k in s.model.pose_names}
+        return StaticsResult(s.model.name, st.tension, u_end, pose)
+
+    @cached_property
+    def start(self) -> tuple[StaticState, np.ndarray]:
+        """The static equilibrium at l(0) and the start velocities (computed once)."""
+        return pipeline.start(self.setup)
+
+    def integrate(self, progress: bool = False) -> Trajectory:
+        """The trajectory on the output grid, from the static start."""
+        st, qd0 = self.start
+        return pipeline.run(self.setup, st, qd0, progress)
+
+    def outputs(self, trajectory: Trajectory) -> Result:
+        """The result of a trajectory: every derived quantity, the energy balance."""
+        return Result(pipeline.dataset(self.setup, self.start[0], trajectory), self.scenario)
+
+    def run(self, progress: bool = False) -> Result:
+        """All phases."""
+        return self.outputs(self.integrate(progress))
+
+    def modes(self) -> ModalResult:
+        """Undamped modes about the static state, actuators held."""
+        s = self.setup
+        return modal_analysis(s.model, s.p, np.asarray(s.act(0.0)[0]).ravel())
+
+    def sensitivities(
+        self, parameters: Sequence[str], outputs: Sequence[str], mode: str = "forward", history: bool = False
+    ) -> Sensitivities:
+        """Exact derivatives of ``outputs`` with respect to ``parameters`` (names as in study ranges)."""
+        return local_sensitivities(
+            self.scenario, list(parameters), list(outputs), mode=mode, model=self.model, history=history
+        )
+
+    def crosscheck(self, progress: bool = False) -> dict:
+        """The ODE path against the DAE path: largest tension difference and the DAE's constraint drift."""
+        if self.scenario.model.constraint != "linear":
+            raise ScenarioError("crosscheck compares the ODE and DAE paths, which needs model.constraint = 'linear'")
+        runs = {m: Simulation(self.scenario, self.model, method=m).run(progress).ds for m in ("ode", "dae")}
+        t_ode, t_dae = runs["ode"].tension.values, runs["dae"].tension.values
+        return {
+            "max_tension_difference_relative": float(np.abs(t_ode - t_dae).max() / np.abs(t_dae).max()),
+            "dae_max_constraint_residual_m": float(np.abs(runs["dae"].constraint_residual.values).max()),
+            **{m: {"wall_s": ds.attrs["solve_wall_s"], "n_steps": int(ds.attrs["n_steps"])} for m, ds in runs.items()},
+        }
