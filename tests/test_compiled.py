@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import logging
+import os
+import subprocess
+import sys
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -69,16 +74,39 @@ def test_compiled_jacobian_matches_finite_differences(models):
         assert np.abs(col - J[:, k]).max() <= 1e-6 * np.abs(J).max()
 
 
-def test_library_is_cached_by_source_hash(models, tmp_path, monkeypatch):
+def test_library_is_cached_by_source_hash(models, tmp_path, monkeypatch, caplog):
     monkeypatch.setenv("CABLESWING_CACHE", str(tmp_path))
     model = models(1)
     functions, jacobians = symbolic_functions(model)
-    messages = []
-    comp.compile_functions("t1", functions, jacobians, progress=messages.append)
-    comp.compile_functions("t1", functions, jacobians, progress=messages.append)
+    with caplog.at_level(logging.INFO, logger="cableswing"):
+        comp.compile_functions("t1", functions, jacobians)
+        comp.compile_functions("t1", functions, jacobians)
     libs = list(tmp_path.glob("t1-*.so"))
-    assert len(libs) == 1 and len(messages) == 1  # compiled once, then found
-    assert not list(tmp_path.glob(".build-*"))  # no half-built leftovers
+    assert len(libs) == 1 and len([r for r in caplog.records if "compiling" in r.message]) == 1  # once, then found
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no half-built leftovers
+
+
+@pytest.mark.parametrize("damage", ["truncate", "digest"])
+def test_a_damaged_cached_library_is_rebuilt_not_loaded(models, tmp_path, monkeypatch, damage):
+    """A truncated .so, loaded, kills the process with a bus error: its digest is checked first."""
+    monkeypatch.setenv("CABLESWING_CACHE", str(tmp_path))
+    functions, jacobians = symbolic_functions(models(1))
+    # built in another process: this one must not have the library mapped when it is damaged
+    code = (
+        "from cableswing.core import compiled as c, model as m, reduced_ode as r\n"
+        "f, j = r.symbolic_functions(m.load_model(1, 'paper', 'linear'))\nc.compile_functions('t2', f, j)\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, env=dict(os.environ, CABLESWING_CACHE=str(tmp_path)))
+    (lib,) = tmp_path.glob("t2-*.so")
+    good = lib.read_bytes()
+    if damage == "truncate":
+        lib.write_bytes(good[: len(good) // 3])
+    else:
+        lib.with_name(lib.name + ".sha256").unlink()
+    fns = comp.compile_functions("t2", functions, jacobians)
+    assert lib.read_bytes() == good and "reduced_ode" in fns
+    x = np.zeros(fns["reduced_ode"].size1_in(0))
+    assert np.all(np.isfinite(np.asarray(fns["reduced_ode"](x, *_point(models(1), np.random.default_rng(0))[1:]))))
 
 
 def test_without_a_compiler_the_functions_run_in_the_vm_and_say_so(models, monkeypatch):

@@ -63,7 +63,7 @@ def test_paper_basis_stretch_falls_short_like_one_over_n(models):
     assert errs[0] / errs[1] == pytest.approx(5, rel=0.25)  # 1/n: tenfold n/5 => about fivefold error
 
 
-# --- the whole static profile (issue 4) -------------------------------------------------------------
+# --- the whole static profile --------- -------------------------------------------------------------
 # Reference: analysis/exact_references.py, T(s) = lam + rho g (L - max(s, s_v)) and u(s) = int_0^s T / EA (the module
 # docstring above derives them). Interior points, on both sides of the exit sheave xi_v = 0.754, where
 # T has a kink (slope jump rho g = 9.75 N/m).

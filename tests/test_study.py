@@ -167,7 +167,7 @@ def test_a_group_parameter_is_refused_where_the_cables_differ(short):
     assert [p.nominal for p in parse_ranges({"L_4": {"relative": 0.05}}, sc)] == [7.3]
 
 
-def test_the_shipped_paper_swing_ranges_are_the_issue_study():
+def test_the_shipped_paper_swing_ranges():
     ps = load_ranges("paper-swing", load_case("paper-swing"))
     assert [p.name for p in ps] == ["m_c", "I_xx", "E", "L", "rho", "sheave_m", "joint_radius", "amplitude"]
     assert all(p.low == pytest.approx(0.9 * p.nominal) and p.high == pytest.approx(1.1 * p.nominal) for p in ps)

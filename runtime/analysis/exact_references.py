@@ -1,4 +1,4 @@
-"""Exact solutions that do not use assumed modes: the references of the validation (issue 4).
+"""Exact solutions that do not use assumed modes: the references of the validation.
 
 Axial vibration of one cable as a piecewise uniform bar
 -------------------------------------------------------

@@ -1,4 +1,4 @@
-"""Small undamped oscillations about the static equilibrium, actuators held (issue 4).
+"""Small undamped oscillations about the static equilibrium, actuators held.
 
 At fixed actuators (l = l0, v = a = 0) the equations M qdd = Q + G^T lam,
 g(q) = 0 linearised about the static state (q0, lam0) are

@@ -22,9 +22,8 @@ Environment (see :mod:`cableswing.settings`): ``CABLESWING_CACHE``, ``CC``,
 from __future__ import annotations
 
 import hashlib
-import os
+import logging
 import subprocess
-import sys
 import tempfile
 import warnings
 from functools import cache
@@ -33,6 +32,9 @@ from pathlib import Path
 import casadi as ca
 
 from .. import settings
+from ..io.atomic import atomic_path
+
+log = logging.getLogger("cableswing")
 
 #: -O1 compiles the n = 10 functions in a few seconds; -O2 and -O3 take longer for no measured gain
 #: (benchmarks/bench.py reports the evaluation times)
@@ -140,27 +142,46 @@ def _source(name: str, functions: list[ca.Function], jacobians: dict) -> str:
 
 
 def _build(src: str, lib: Path, cc: str) -> None:
-    lib.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=lib.parent, prefix=".build-") as tmp:
-        c_file, so_file = Path(tmp) / "src.c", Path(tmp) / lib.name
+    """Compile into ``lib``, then write its digest beside it: a library without a matching digest is never loaded."""
+    with tempfile.TemporaryDirectory(dir=_mkdir(lib.parent), prefix=".build-") as tmp:
+        c_file = Path(tmp) / "src.c"
         c_file.write_text(src)
-        res = subprocess.run([cc, *FLAGS, str(c_file), "-o", str(so_file), "-lm"], capture_output=True, text=True)
-        if res.returncode != 0:
-            raise CompileError(f"{cc} failed on the generated code for {lib.name}:\n{res.stderr[-2000:]}")
-        os.replace(so_file, lib)  # atomic: another process never sees half a library
+        with atomic_path(lib) as so_file:
+            res = subprocess.run([cc, *FLAGS, str(c_file), "-o", str(so_file), "-lm"], capture_output=True, text=True)
+            if res.returncode != 0:
+                raise CompileError(f"{cc} failed on the generated code for {lib.name}:\n{res.stderr[-2000:]}")
+            digest = file_sha256(so_file)
+    with atomic_path(_digest_file(lib)) as tmp_digest:
+        tmp_digest.write_text(digest)
 
 
-def _to_stderr(message: str) -> None:
-    print(f"cableswing: {message}", file=sys.stderr, flush=True)
+def _mkdir(folder: Path) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
 
 
-def compile_functions(
-    name: str, functions: list[ca.Function], jacobians: dict | None = None, progress=_to_stderr
-) -> dict[str, ca.Function]:
+def _digest_file(lib: Path) -> Path:
+    return lib.with_name(lib.name + ".sha256")
+
+
+def file_sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _cached(lib: Path) -> bool:
+    """The library is there and matches the digest written after it was built (a truncated or damaged file,
+    loaded, would crash the process with a bus error rather than raise)."""
+    try:
+        return _digest_file(lib).read_text().strip() == file_sha256(lib)
+    except OSError:
+        return False
+
+
+def compile_functions(name: str, functions: list[ca.Function], jacobians: dict | None = None) -> dict[str, ca.Function]:
     """Compiled versions of ``functions`` (by name), from the cache or the C compiler.
 
     Without a compiler, the functions themselves; ``jacobians`` are then unused.
-    ``progress`` is called with a message when a library is compiled.
+    Compiling is logged (logger ``cableswing``, level INFO).
     """
     cc = compiler()
     if cc is None:
@@ -169,8 +190,7 @@ def compile_functions(
     src = _source(name, functions, jacobians or {})
     key = hashlib.sha256("\0".join([src, cc[1], " ".join(FLAGS), ca.__version__]).encode()).hexdigest()
     lib = cache_dir() / f"{name}-{key[:20]}.so"
-    if not lib.exists():
-        if progress:
-            progress(f"compiling {name} ({len(src) // 1000} kB of C) into {lib.parent}")
+    if not _cached(lib):
+        log.info("compiling %s (%d kB of C) into %s", name, len(src) // 1000, lib.parent)
         _build(src, lib, cc[0])
     return {f.name(): ca.external(f.name(), str(lib)) for f in functions}
