@@ -72,7 +72,7 @@ def _print_summary(sc: Scenario, res: Result) -> None:
     print("max tension kN     " + _fmt_kn(s["tension_max_N"]))
     print(
         f"peak roll {s['peak_roll_deg']:.3f} deg, peak pitch {s['peak_pitch_deg']:.3f} deg; "
-        f"energy balance error {s['energy_balance']['relative']:.2e} of the actuator work"
+        f"energy balance error {s['energy_balance']['relative']:.2e} of the work and energy variations"
     )
 
 

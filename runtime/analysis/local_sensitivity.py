@@ -200,7 +200,10 @@ class _Graph:
         scheme = ode_scheme(model, self.p0, opts.scheme)
         dae = ode_problem(model, act, compiled, n_th)
         cols = [x]
-        for t0, tout, F in chunk_integrators("cvodes", dae, segs, opts, scheme, "sens_chunk"):
+        # the adjoint sweep needs CasADi to prefer reverse mode inside the integrators: left to choose, it takes
+        # forward mode for a single parameter, which needs second derivatives the compiled library does not have
+        extra = {"ad_weight": 1.0} if compiled else {}
+        for t0, tout, F in chunk_integrators("cvodes", dae, segs, opts, scheme, "sens_chunk", extra):
             X = F(x0=x, p=ca.vertcat(P, th, t0))["xf"]
             cols += [X[:, k] for k in np.flatnonzero(on_grid(t0, tout, self.grid))]
             x = X[:, -1]
@@ -296,6 +299,11 @@ def local_sensitivities(
         )
     if not parameters:
         raise SensitivityError("no parameters given: name at least one (e.g. E, m_c, amplitude)")
+    if sc.solver.method != "ode":
+        raise SensitivityError(
+            f"solver.method = {sc.solver.method!r}: sensitivities are computed through the reduced "
+            "ODE (CVODES) only; drop solver=dae (both paths integrate the same equations)"
+        )
     try:
         for name in parameters:
             slots(sc, name)

@@ -58,6 +58,37 @@ def dae_problem(model: Model, actuation: ca.Function, opts: SolverSection):
     }
 
 
+def algebraic_abstol(model: Model, dae: dict, x, z, p, atol: float) -> np.ndarray:
+    """IDAS's absolute tolerances for z = (qdd, lam): atol, raised to each block's round-off level.
+
+    With suppress_algebraic, z's tolerances enter only Newton's convergence test (weighted RMS norm of the
+    correction <= 0.33), which cannot pass while they lie below the round-off in z itself (SUNDIALS: atol
+    is a component's noise level). The enriched basis' xi is nearly a combination of the sines (cable mass
+    matrix cond 1.6e6 at n = 8, 17 for the paper basis), so round-off in the forces (~3e4 N) moves its
+    modal accelerations by 2e-8 m/s^2 (n = 8) to 6e-8 (n = 12). With atol = 1e-9 the correction at the
+    exact solution measured 0.1-0.8 (n = 8) and up to 2 (n = 12), against 4e-4 for the paper basis: IDAS
+    stopped with IDA_CONV_FAIL (n = 8 at t = 5 s, n = 10 before 1 s; at rtol 1e-10, atol 1e-12 n = 8 and
+    12 within 1 s); scaling lam (whose round-off is 1e-10 of its weight) did not help. The level is
+    Skeel's componentwise bound eps |J_z^-1| (|J_x| |x| + |J_z| |z|) at the start, the largest in each
+    block (one cable's modes, the platform, the tensions): along 20 s of paper-swing it stayed 3 to 4
+    times above the round-off measured at the exact solution. (q, qd) keep atol, so the error test, and
+    with it the accuracy, is unchanged.
+    """
+    J = ca.Function(
+        "alg_jacobians",
+        [dae["x"], dae["z"], dae["p"], dae["t"]],
+        [ca.jacobian(dae["alg"], dae["x"]), ca.jacobian(dae["alg"], dae["z"])],
+    )
+    Jx, Jz = (np.asarray(ca.DM(j)) for j in J(x, z, p, 0.0))
+    terms = np.abs(Jx) @ np.abs(x) + np.abs(Jz) @ np.abs(z)
+    noise = np.abs(np.linalg.inv(Jz)) @ (np.finfo(float).eps * terms)
+    n, m = model.n_q, model.m
+    out = np.full(len(z), float(atol))
+    for b in [model.cable_block(i) for i in range(m)] + [slice(m * model.n_b, n), slice(n, n + m)]:
+        out[b] = max(atol, float(noise[b].max()))
+    return out
+
+
 def integrate_dae(
     model: Model, p, actuation: ca.Function, breaks, t_end: float, q0, qd0, opts: SolverSection, progress=None
 ) -> Trajectory:
@@ -71,7 +102,11 @@ def integrate_dae(
         qdd, lam = consistent_accelerations(model, p, x[:n], x[n:], l, v, a)
         return np.concatenate([qdd, lam]), np.concatenate([x[n:], qdd])
 
-    X, Z, wall, steps, stats = run_chunks("idas", dae, x0, p, grid, segs, opts, progress, restart)
+    z_atol = algebraic_abstol(model, dae, x0, restart(0.0, x0)[0], np.concatenate([p, [0.0]]), opts.atol)
+    abstolv = [float(v) for v in np.concatenate([np.full(len(x0), opts.atol), z_atol])]
+    X, Z, wall, steps, stats = run_chunks(
+        "idas", dae, x0, p, grid, segs, opts, progress, restart, extra={"abstolv": abstolv}
+    )
     tr = Trajectory(grid, X[:, :n], X[:, n:], Z[:, :n], Z[:, n:], wall, steps, "dae", stats, stats.pop("work"))
     check_slack(tr, opts.on_slack)
     return tr

@@ -43,6 +43,21 @@ class Trajectory:
     work: np.ndarray | None = None
 
 
+def output_grid(t_end: float, dt: float) -> np.ndarray:
+    """0, dt, 2 dt, ... and t_end itself: where dt does not divide t_end the last interval is shorter.
+
+    Examples
+    --------
+    >>> output_grid(2.0, 0.3).tolist()
+    [0.0, 0.3, 0.6, 0.9, 1.2, 1.5, 1.8, 2.0]
+    >>> output_grid(2.0, 1.5).tolist(), output_grid(0.5, 0.25).tolist()
+    ([0.0, 1.5, 2.0], [0.0, 0.25, 0.5])
+    """
+    k = int(np.floor(t_end / dt + 1e-9))
+    grid = np.round(dt * np.arange(k + 1), 12)
+    return grid if abs(grid[-1] - t_end) <= 1e-9 * dt else np.append(grid, round(t_end, 12))
+
+
 def output_segments(t_end: float, dt: float, breaks, chunk: float = 5.0):
     """Output grid, and chunks (start, local output times) that end at every break point.
 
@@ -51,7 +66,7 @@ def output_segments(t_end: float, dt: float, breaks, chunk: float = 5.0):
     method starts again at order 1): paper-swing, eta = 1e-4 s, takes 25029 steps
     in 1 s chunks, 22356 in 5 s chunks and 20232 in one.
     """
-    grid = np.round(np.arange(0.0, t_end + 0.5 * dt, dt), 12)
+    grid = output_grid(t_end, dt)
     t_last = float(grid[-1])
     cuts = set(np.round(np.arange(0.0, t_last, chunk), 12)) | {round(b, 12) for b in breaks if 0 < b < t_last}
     cuts = sorted(cuts | {t_last})
@@ -81,14 +96,24 @@ def integrator_options(opts: SolverSection, kind: str, scheme: str | None = None
 
 
 def chunk_integrators(
-    kind: str, dae: dict, segs, opts: SolverSection, scheme: str | None = None, name: str = "chunk"
+    kind: str,
+    dae: dict,
+    segs,
+    opts: SolverSection,
+    scheme: str | None = None,
+    name: str = "chunk",
+    extra: dict | None = None,
 ) -> Iterator[tuple[float, np.ndarray, ca.Function]]:
-    """(t0, local output times, integrator) per chunk; chunks of equal length share one integrator."""
+    """(t0, local output times, integrator) per chunk; chunks of equal length share one integrator.
+
+    ``extra``: more CasADi integrator options, on top of :func:`integrator_options`.
+    """
     cache: dict[tuple, ca.Function] = {}
+    options = {**integrator_options(opts, kind, scheme), **(extra or {})}
     for t0, tout in segs:
         key = tuple(tout)
         if key not in cache:
-            cache[key] = ca.integrator(name, kind, dae, 0.0, list(tout), integrator_options(opts, kind, scheme))
+            cache[key] = ca.integrator(name, kind, dae, 0.0, list(tout), options)
         yield t0, tout, cache[key]
 
 
@@ -97,7 +122,7 @@ def on_grid(t0: float, tout: np.ndarray, grid: np.ndarray) -> np.ndarray:
     return np.isin(np.round(tout + t0, 12), grid)
 
 
-def _call_chunk(F, kind, dae, tout, opts, args, xdot):
+def _call_chunk(F, kind, dae, tout, opts, args, xdot, extra):
     """One chunk; IDAS's consistency search (IDACalcIC) can fail on values that are consistent already
     to round-off, in which case the chunk restarts from them as given. Returns the result and the
     integrator that produced it (for its statistics)."""
@@ -106,15 +131,27 @@ def _call_chunk(F, kind, dae, tout, opts, args, xdot):
     except RuntimeError as exc:
         if kind != "idas" or "IDACalcIC" not in str(exc):
             raise
-    given = dict(integrator_options(opts, kind), calc_ic=False, init_xdot=list(xdot))
+    given = dict(integrator_options(opts, kind), **extra, calc_ic=False, init_xdot=list(xdot))
     G = ca.integrator("chunk_restart", kind, dae, 0.0, list(tout), given)
     return G(**args), G
 
 
 def run_chunks(
-    kind: str, dae: dict, x0, p, grid, segs, opts: SolverSection, progress=None, restart=None, scheme: str | None = None
+    kind: str,
+    dae: dict,
+    x0,
+    p,
+    grid,
+    segs,
+    opts: SolverSection,
+    progress=None,
+    restart=None,
+    scheme: str | None = None,
+    extra: dict | None = None,
 ):
     """Integrate chunk by chunk; returns states (and, for the DAE, algebraic states) on the grid.
+
+    ``extra``: more integrator options (see :func:`chunk_integrators`).
 
     For the DAE, ``restart(t, x) -> (z, xdot)`` gives the consistent algebraic states and state
     derivatives at t. qdd and lam jump where the actuator acceleration does, so every chunk starts from
@@ -125,15 +162,18 @@ def run_chunks(
     xs, qs, q_off = [x], [np.zeros(2)], np.zeros(2)
     zs = [restart(0.0, x)[0]] if restart else None
     steps, stats, wall = 0, {}, 0.0
-    for t0, tout, F in chunk_integrators(kind, dae, segs, opts, scheme):
+    extra = extra or {}
+    for t0, tout, F in chunk_integrators(kind, dae, segs, opts, scheme, extra=extra):
         args = {"x0": x, "p": np.concatenate([p, [t0]])}
         xdot = None
         if restart:
             args["z0"], xdot = restart(t0, x)
         tic = _time.perf_counter()
         try:
-            res, used = _call_chunk(F, kind, dae, tout, opts, args, xdot)
+            res, used = _call_chunk(F, kind, dae, tout, opts, args, xdot, extra)
         except RuntimeError as exc:
+            if "KeyboardInterrupt" in str(exc):  # Ctrl-C inside a callback: CasADi reports it as a solver failure
+                raise KeyboardInterrupt from None
             raise SolverError(
                 f"{kind.upper()} failed between t = {t0:g} s and t = {t0 + tout[-1]:g} s: {str(exc).splitlines()[-1]}"
             ) from None

@@ -31,7 +31,7 @@ from ..config.actuation import Actuation
 from ..config.scenario import Scenario
 from .initial_state import initial_state
 from .integrate import integrate
-from .integration_loop import Trajectory
+from .integration_loop import Trajectory, output_grid
 from .model import Model, load_model
 from .result_dataset import build_dataset, energy_balance
 from .statics import StaticState
@@ -59,7 +59,7 @@ def setup(sc: Scenario, model: Model | None = None) -> Setup:
     model = model or load_model(**sc.model_spec())
     actuation = sc.actuation()
     act = actuation.function()
-    grid = np.arange(0.0, sc.t_end + 0.5 * sc.solver.dt, sc.solver.dt)
+    grid = output_grid(sc.t_end, sc.solver.dt)
     check_sheaves_stay_on_cable(sc, np.asarray(act.map(len(grid))(grid)[0]).T)
     return Setup(sc, model, sc.parameter_values(model.parameters), actuation, act)
 

@@ -123,12 +123,16 @@ def build_dataset(model: Model, p, actuation: ca.Function, tr: Trajectory, attrs
 
 
 def energy_balance(ds: xr.Dataset) -> dict:
-    """E(t) - E(0) - W(t) + W_d(t) against max |W|, with W = int sum_i F_i v_i dt and W_d = int 2 D dt
-    (both integrated by the solver along with the states)."""
+    """E(t) - E(0) - W(t) + W_d(t), with W = int sum_i F_i v_i dt and W_d = int 2 D dt (both integrated by the
+    solver along with the states), relative to the largest of the work and the kinetic and potential energy
+    variations: a scale that vanishes only if nothing moves (the work alone is 0 when the actuators hold, and a
+    jump of the platform would then go unseen)."""
     err = ds.energy.values - ds.energy.values[0] - ds.actuator_work.values + ds.dissipated_work.values
-    scale = float(np.abs(ds.actuator_work.values).max())
+    variation = {k: float(np.ptp(ds[k].values)) for k in ("kinetic_energy", "potential_energy")}
+    scale = max(float(np.abs(ds.actuator_work.values).max()), *variation.values())
     return {
         "max_error_J": float(np.abs(err).max()),
-        "max_work_J": scale,
-        "relative": float(np.abs(err).max() / scale) if scale > 0 else float("nan"),
+        "max_work_J": float(np.abs(ds.actuator_work.values).max()),
+        "scale_J": scale,
+        "relative": float(np.abs(err).max() / scale) if scale > 0 else 0.0,
     }
