@@ -70,6 +70,8 @@ def _print_summary(sc: Scenario, res: Result) -> None:
     print("static tension kN  " + _fmt_kn(s["static_tension_N"]))
     print("min tension kN     " + _fmt_kn(s["tension_min_N"]))
     print("max tension kN     " + _fmt_kn(s["tension_max_N"]))
+    for w in s["warnings"]:
+        print(f"WARNING: {w}")
     print(
         f"peak roll {s['peak_roll_deg']:.3f} deg, peak pitch {s['peak_pitch_deg']:.3f} deg; "
         f"energy balance error {s['energy_balance']['relative']:.2e} of the work and energy variations"

@@ -36,6 +36,10 @@ from .io.result_folder import result_folder
 from .io.results import write_netcdf
 
 RESULT_FILE = "result.nc"
+#: linear constraints: the largest platform angle [deg] to which they are documented to hold (docs/model.md
+#: section 9): from 14.4 degrees of roll (actuator amplitude 0.6 m) the peak roll departs by more than 1 % from
+#: the exact constraints' (amplitude study, paper-swing, eta = 1e-4 s, n = 10, DAE both)
+LINEAR_VALIDITY_DEG = 14.0
 
 
 @dataclass
@@ -78,7 +82,30 @@ class Result:
             "solve_wall_s": float(ds.attrs["solve_wall_s"]),
             "n_steps": int(ds.attrs["n_steps"]),
             "energy_balance": json.loads(ds.attrs["energy_balance"]),
+            "slack": json.loads(ds.attrs.get("slack", "{}")),
+            "warnings": self.warnings(),
         }
+
+    def warnings(self) -> list[str]:
+        """What makes this result less than it looks: slack cables, linear constraints past their validity."""
+        out = []
+        slack = json.loads(self.ds.attrs.get("slack", "{}"))
+        if slack:
+            out.append(
+                f"cable {slack['first_cable']} went slack at t = {slack['first_time_s']:.6g} s: the "
+                "taut-cable model does not hold while a tension is negative (result variable 'slack')"
+            )
+        for cable, spans in slack.get("intervals", {}).items():
+            more = f" and {len(spans) - 4} more" if len(spans) > 4 else ""
+            out.append(f"cable {cable} slack in " + ", ".join(f"{a:g}-{b:g} s" for a, b in spans[:4]) + more)
+        peak = max(np.degrees(np.abs(self.ds[k].values).max()) for k in ("alpha", "beta"))
+        if self.scenario.model.constraint == "linear" and peak > LINEAR_VALIDITY_DEG:
+            out.append(
+                f"peak platform angle {peak:.1f} deg exceeds {LINEAR_VALIDITY_DEG:g} deg, where the linear "
+                "constraints depart by more than 1 % from the exact ones: use model.constraint = 'exact' "
+                "(with solver.method = 'dae')"
+            )
+        return out
 
     def plot(self, folder: str | Path) -> list[Path]:
         """tensions.png, pose.png, displacement.png and phase_q11.png in ``folder``."""

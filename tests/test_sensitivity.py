@@ -70,8 +70,19 @@ def test_bad_requests_are_refused():
         Simulation(sc).sensitivities(["t_start"], ["peak_tension"])
     with pytest.raises(SensitivityError, match="mode"):
         Simulation(sc).sensitivities(["E"], ["peak_tension"], mode="central")
-    with pytest.raises(SensitivityError, match="linear"):
+    with pytest.raises(SensitivityError, match="solver.method = 'dae'.*reduced ODE"):
         Simulation(sc.replace(constraint="exact", solver="dae")).sensitivities(["E"], ["peak_tension"])
+    with pytest.raises(SensitivityError, match="solver.method = 'dae'"):
+        Simulation(sc.replace(solver="dae")).sensitivities(["E"], ["peak_tension"])
+
+
+def test_an_adjoint_gradient_of_one_parameter_is_the_forward_one():
+    """One parameter alone: CasADi, left to choose, takes forward mode inside the adjoint sweep (it crashed)."""
+    sc = load_case("paper-swing").replace(n=2, t_end=1.5, eta=1e-4, rtol=1e-8, atol=1e-10)
+    a = Simulation(sc).sensitivities(["m_c"], ["peak_tension"], mode="adjoint")
+    f = Simulation(sc).sensitivities(["m_c"], ["peak_tension"], mode="forward")
+    assert a.derivatives.shape == (1, 1) and a.derivatives[0, 0] != 0
+    np.testing.assert_allclose(a.derivatives, f.derivatives, rtol=1e-5)
 
 
 def test_history_derivative_holds_the_output_derivatives(forward):

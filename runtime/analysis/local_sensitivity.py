@@ -53,7 +53,7 @@ from ..core.integration_loop import chunk_integrators, on_grid, output_segments
 from ..core.model import Model, load_model
 from ..core.ode import ode_problem, ode_scheme
 from ..core.pipeline import simulate
-from ..core.reduced_ode import independent, reduced_functions
+from ..core.reduced_ode import independent, n_integrals, reduced_functions
 from ..core.statics import free_unknowns, held_coordinates, residual_function, scaled_lstsq, static_equilibrium
 from .outputs import evaluate_outputs, expand_outputs, parse_output
 
@@ -195,7 +195,7 @@ class _Graph:
         q0 = q0n + dq0 @ (th - self.theta0)  # exact value and first derivative at theta0
         qd0 = impulsive_velocities(model, q0, l0, v0, P)
         ind = independent(model)
-        x = ca.vertcat(q0[ind], qd0[ind], ca.MX(2, 1))
+        x = ca.vertcat(q0[ind], qd0[ind], ca.MX(n_integrals(model.m), 1))
         self.grid, segs = output_segments(sc.t_end, opts.dt, sc.actuation().breakpoints(sc.t_end))
         scheme = ode_scheme(model, self.p0, opts.scheme)
         dae = ode_problem(model, act, compiled, n_th)

@@ -14,8 +14,9 @@ import numpy as np
 
 from ..config.sections import SolverSection
 from .initial_state import consistent_accelerations
-from .integration_loop import Trajectory, check_slack, output_segments, run_chunks
+from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
 from .model import Model
+from .slack import assess
 
 
 def _sym_inputs(model: Model):
@@ -23,14 +24,15 @@ def _sym_inputs(model: Model):
 
 
 def power_function(model: Model, actuation: ca.Function) -> ca.Function:
-    """(t, q, qd, qdd, lam, p) -> (sum_i F_i v_i, 2 D): integrated as quadratures for the energy balance."""
+    """(t, q, qd, qdd, lam, p) -> (sum_i F_i v_i, 2 D, max(0, -lam)^2): quadratures of the energy balance and slack."""
     t, p = _sym_inputs(model)
     q, qd, qdd = (ca.SX.sym(k, model.n_q) for k in ("q", "qd", "qdd"))
     lam = ca.SX.sym("lam", model.m)
     l, v, a = actuation(t)
     force = model["actuator_force"](q, qd, l, v, a, p, qdd, lam)
     D = model["dissipation"](q, qd, l, v, a, p)
-    return ca.Function("power", [t, q, qd, qdd, lam, p], [ca.vertcat(ca.dot(force, v), 2 * D)])
+    # the slack integrals max(0, -lam_i)^2 of cableswing.core.slack ride along with the energies
+    return ca.Function("power", [t, q, qd, qdd, lam, p], [ca.vertcat(ca.dot(force, v), 2 * D, ca.fmax(0, -lam) ** 2)])
 
 
 def dae_problem(model: Model, actuation: ca.Function, opts: SolverSection):
@@ -107,6 +109,22 @@ def integrate_dae(
     X, Z, wall, steps, stats = run_chunks(
         "idas", dae, x0, p, grid, segs, opts, progress, restart, extra={"abstolv": abstolv}
     )
-    tr = Trajectory(grid, X[:, :n], X[:, n:], Z[:, :n], Z[:, n:], wall, steps, "dae", stats, stats.pop("work"))
-    check_slack(tr, opts.on_slack)
+    quads = stats.pop("work")
+    tr = Trajectory(grid, X[:, :n], X[:, n:], Z[:, :n], Z[:, n:], wall, steps, "dae", stats, quads[:, :2], quads[:, 2:])
+    probe = dict(integrator_options(opts, "idas"), abstolv=abstolv)
+    assess(tr, opts.on_slack, X, _advance(dae, probe, p, restart))
     return tr
+
+
+def _advance(dae: dict, options: dict, p, restart):
+    """advance(t0, x0, tau) of :mod:`cableswing.core.slack` on the DAE."""
+
+    def advance(t0, x0, tau):
+        F = ca.integrator("slack_probe", "idas", dae, 0.0, [tau], options)
+        z0, _ = restart(t0, x0)
+        res = F(x0=x0, z0=z0, p=np.concatenate([p, [t0]]))
+        x = np.asarray(res["xf"]).ravel()
+        lam = restart(t0 + tau, x)[0][len(x) // 2 :]
+        return np.asarray(res["qf"]).ravel()[2:], lam
+
+    return advance

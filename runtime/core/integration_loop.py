@@ -41,6 +41,8 @@ class Trajectory:
     stats: dict = field(default_factory=dict)
     #: (K, 2): int_0^t sum_i F_i v_i dt [J] and int_0^t 2 D dt [J], integrated with the states
     work: np.ndarray | None = None
+    #: (K, m): int_0^t max(0, -lam_i)^2 dt [N^2 s], integrated with the states (see :mod:`cableswing.core.slack`)
+    slack: np.ndarray | None = None
 
 
 def output_grid(t_end: float, dt: float) -> np.ndarray:
@@ -159,7 +161,8 @@ def run_chunks(
     limit, as on the ODE path.
     """
     x = np.asarray(x0, float)
-    xs, qs, q_off = [x], [np.zeros(2)], np.zeros(2)
+    n_quad = dae["quad"].numel() if "quad" in dae else 0
+    xs, qs, q_off = [x], [np.zeros(n_quad)], np.zeros(n_quad)
     zs = [restart(0.0, x)[0]] if restart else None
     steps, stats, wall = 0, {}, 0.0
     extra = extra or {}
@@ -185,7 +188,7 @@ def run_chunks(
         X = np.asarray(res["xf"]).reshape(len(x), -1)
         kept = on_grid(t0, tout, grid)
         if "quad" in dae:
-            W = np.asarray(res["qf"]).reshape(2, -1) + q_off[:, None]
+            W = np.asarray(res["qf"]).reshape(n_quad, -1) + q_off[:, None]
             qs += list(W[:, kept].T)
             q_off = W[:, -1]
         xs += list(X[:, kept].T)
@@ -199,14 +202,3 @@ def run_chunks(
     if "quad" in dae:
         stats["work"] = np.array(qs)
     return np.array(xs), (np.array(zs) if restart else None), wall, steps, stats
-
-
-def check_slack(tr: Trajectory, on_slack: str) -> None:
-    bad = np.argwhere(tr.tension < 0)
-    if bad.size and on_slack == "error":
-        k, i = bad[0]
-        raise SlackCableError(
-            f"cable {i + 1} went slack at t = {tr.time[k]:.4g} s (tension "
-            f"{tr.tension[k, i]:.4g} N): the taut-cable model no longer holds. Reduce the "
-            "excitation, or set solver.on_slack = 'record' to record and continue"
-        )

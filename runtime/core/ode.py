@@ -15,9 +15,10 @@ import casadi as ca
 import numpy as np
 
 from ..config.sections import SCHEMES, SolverSection
-from .integration_loop import Trajectory, check_slack, output_segments, run_chunks
+from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
 from .model import Model
-from .reduced_ode import WORK_SCALE, independent, reduced_functions
+from .reduced_ode import SLACK_SCALE, WORK_SCALE, independent, n_integrals, reduced_functions
+from .slack import assess
 
 
 def ode_problem(model: Model, actuation: ca.Function, compiled: bool = True, n_theta: int = 0) -> dict:
@@ -57,16 +58,29 @@ def integrate_ode(
 ) -> Trajectory:
     dae = ode_problem(model, actuation, opts.compiled)
     ind = independent(model)
-    x0 = np.concatenate([np.asarray(q0)[ind], np.asarray(qd0)[ind], np.zeros(2)])
+    x0 = np.concatenate([np.asarray(q0)[ind], np.asarray(qd0)[ind], np.zeros(n_integrals(model.m))])
     grid, segs = output_segments(t_end, opts.dt, breaks)
     scheme = ode_scheme(model, p, opts.scheme)
     X, _, wall, steps, stats = run_chunks("cvodes", dae, x0, p, grid, segs, opts, progress, scheme=scheme)
     stats["scheme"] = scheme
-    stats["work"] = X[:, -2:] / WORK_SCALE
+    nr = len(ind)
     K = len(grid)
     l, v, a = actuation.map(K)(grid)
-    post = reduced_functions(model, compiled=opts.compiled)["reduced_outputs"].map(K)
-    q, qd, qdd, lam = (np.asarray(r).T for r in post(X.T, l, v, a, ca.repmat(ca.DM(p), 1, K)))
-    tr = Trajectory(grid, q, qd, qdd, lam, wall, steps, "ode", stats, stats.pop("work"))
-    check_slack(tr, opts.on_slack)
+    outputs = reduced_functions(model, compiled=opts.compiled)["reduced_outputs"]
+    q, qd, qdd, lam = (np.asarray(r).T for r in outputs.map(K)(X.T, l, v, a, ca.repmat(ca.DM(p), 1, K)))
+    work, slack = X[:, 2 * nr : 2 * nr + 2] / WORK_SCALE, X[:, 2 * nr + 2 :] / SLACK_SCALE
+    tr = Trajectory(grid, q, qd, qdd, lam, wall, steps, "ode", stats, work, slack)
+    assess(tr, opts.on_slack, X, _advance(dae, opts, scheme, p, actuation, outputs, 2 * nr + 2))
     return tr
+
+
+def _advance(dae: dict, opts: SolverSection, scheme: str, p, actuation: ca.Function, outputs, i_slack: int):
+    """advance(t0, x0, tau) of :mod:`cableswing.core.slack` on the reduced ODE."""
+
+    def advance(t0, x0, tau):
+        F = ca.integrator("slack_probe", "cvodes", dae, 0.0, [tau], integrator_options(opts, "cvodes", scheme))
+        x = np.asarray(F(x0=x0, p=np.concatenate([p, [t0]]))["xf"]).ravel()
+        lam = np.asarray(outputs(x, *actuation(t0 + tau), p)[3]).ravel()
+        return (x[i_slack:] - x0[i_slack:]) / SLACK_SCALE, lam
+
+    return advance

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import logging
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import casadi as ca
@@ -82,17 +83,22 @@ def start(s: Setup) -> tuple[StaticState, np.ndarray]:
     return initial_state(s.model, s.p, s.act, s.scenario.solver.start)
 
 
+@contextmanager
 def _progress_bar(t_end: float, enabled: bool):
+    """A bar of simulated time on a terminal (none in a log: disable=None), with log lines printed above it."""
     from tqdm import tqdm
+    from tqdm.contrib.logging import logging_redirect_tqdm
 
-    return tqdm(
+    bar = tqdm(
         total=t_end,
         unit="s sim",
-        disable=not enabled,
+        disable=None if enabled else True,
         leave=False,
         mininterval=0.5,
         bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]",
     )
+    with bar, logging_redirect_tqdm(loggers=[log]):
+        yield bar
 
 
 def run(s: Setup, st: StaticState, qd0: np.ndarray, progress: bool = False) -> Trajectory:

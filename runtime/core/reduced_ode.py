@@ -38,6 +38,15 @@ INPUTS = ("x", "l", "v", "a", "p")
 #: control), and cost no steps; measured on paper-swing, eta = 0: unscaled, 1.14 M steps; scaled, 0.93 M.
 #: Floating point keeps their relative precision.
 WORK_SCALE = 1e-12
+#: s_i = SLACK_SCALE * int_0^t max(0, -lam_i)^2 dt [N^2 s], one per cable: exactly 0 until cable i's tension is
+#: negative at a point the integrator evaluates, so a slack cable is seen whatever the output step. Scaled, like
+#: w, to take no part in step-size control (a tension of -1 mN still gives 1e-26, far above underflow).
+SLACK_SCALE = 1e-20
+
+
+def n_integrals(m: int) -> int:
+    """States after (p1, p1d): the two energy integrals w and the m slack integrals s."""
+    return 2 + m
 
 
 class Reduction:
@@ -73,9 +82,10 @@ class ReducedSymbols:
         self.p = ca.SX.sym("p", len(model.p_names))
         red = Reduction(model, self.p)
         nr = len(red.ind)
-        # x = (p1, p1d, w): w = (int sum_i F_i v_i dt, int 2 D dt), the energy balance's integrals, are
-        # states rather than quadratures so that one evaluation (one factorisation of Mr) gives both
-        self.x = ca.SX.sym("x", 2 * nr + 2)
+        # x = (p1, p1d, w, s): w = (int sum_i F_i v_i dt, int 2 D dt), the energy balance's integrals, and s
+        # the slack integrals are states rather than quadratures so that one evaluation (one factorisation
+        # of Mr) gives them all
+        self.x = ca.SX.sym("x", 2 * nr + n_integrals(m))
         self.l, self.v, self.a = (ca.SX.sym(k, m) for k in ("l", "v", "a"))
         p1, p1d = self.x[:nr], self.x[nr : 2 * nr]
         self.q = red.Phi @ p1 + red.W @ self.l
@@ -111,7 +121,10 @@ def symbolic_functions(model: Model) -> tuple[list[ca.Function], dict]:
     resid = s.r - s.Mr @ a_bar
     qdd, lam = s.recover(a_bar)
     force = model["actuator_force"](s.q, s.qd, s.l, s.v, s.a, s.p, qdd, lam)
-    power = WORK_SCALE * ca.vertcat(ca.dot(force, s.v), 2 * model["dissipation"](s.q, s.qd, s.l, s.v, s.a, s.p))
+    dissipation = model["dissipation"](s.q, s.qd, s.l, s.v, s.a, s.p)
+    power = ca.vertcat(
+        WORK_SCALE * ca.vertcat(ca.dot(force, s.v), 2 * dissipation), SLACK_SCALE * ca.fmax(0, -lam) ** 2
+    )
     # separate functions, not one with several outputs: the state Jacobian (what CVODES asks for) computes
     # only its own blocks
     kx = ca.Function(

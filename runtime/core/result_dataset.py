@@ -40,6 +40,7 @@ UNITS = {
     "actuator_work": "J",
     "dissipated_work": "J",
     "constraint_residual": "m",
+    "slack": "1",
 }
 DESCRIPTIONS = {
     "tension": "cable tension at the platform joint (Lagrange multiplier)",
@@ -55,6 +56,7 @@ DESCRIPTIONS = {
     "actuator_work": "int_0^t sum_i F_i v_i dt",
     "dissipated_work": "int_0^t 2 D dt",
     "constraint_residual": "g: geometric matching condition residual",
+    "slack": "1: the cable was slack somewhere in the output interval ending here (tension < 0, taut model invalid)",
 }
 
 
@@ -99,8 +101,11 @@ def build_dataset(model: Model, p, actuation: ca.Function, tr: Trajectory, attrs
         "actuator_work": ("time", tr.work[:, 0]),
         "dissipated_work": ("time", tr.work[:, 1]),
     }
-    for k, name in enumerate(("x", "y", "z", "alpha", "beta", "gamma")):
-        data[name] = ("time", tr.q[:, m * nb + k])
+    for name in model.pose_names:
+        data[name] = ("time", tr.q[:, model.q_names.index(name)])
+    stats = dict(tr.stats)
+    slack = stats.pop("slack", None)
+    data["slack"] = (tc, (slack["mask"] if slack else np.zeros((K, m), bool)).astype(np.int8))
     ds = xr.Dataset(
         data, coords={"time": tr.time, "cable": np.arange(1, m + 1), "mode": list(model.manifest["basis_functions"])}
     )
@@ -116,7 +121,8 @@ def build_dataset(model: Model, p, actuation: ca.Function, tr: Trajectory, attrs
             "n_steps": tr.n_steps,
             "method": tr.method,
             "model": model.name,
-            "solver_stats": json.dumps(tr.stats),
+            "solver_stats": json.dumps(stats),
+            "slack": json.dumps({k: v for k, v in slack.items() if k != "mask"} if slack else {}),
         }
     )
     return ds

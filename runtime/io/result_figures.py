@@ -19,6 +19,7 @@ Examples
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -34,14 +35,24 @@ def _per_cable(ax, ds, var: str, scale: float) -> None:
         )
 
 
-def _per_cable_figure(ds, path, var: str, scale: float, ylabel: str, title: str) -> Path:
-    """One panel, one line per cable, of ``var`` times ``scale`` against time."""
+def _slack_spans(ax, ds) -> None:
+    """Shade the output intervals in which a cable was slack (the result's ``slack`` attribute)."""
+    slack = json.loads(ds.attrs.get("slack", "{}") or "{}")
+    spans = sorted({tuple(s) for cable_spans in slack.get("intervals", {}).values() for s in cable_spans})
+    for j, (a, b) in enumerate(spans):
+        ax.axvspan(a, b, color="tab:red", alpha=0.2, lw=0, label="a cable slack" if j == 0 else None)
+
+
+def _per_cable_figure(ds, path, var: str, scale: float, ylabel: str, title: str, slack: bool = False) -> Path:
+    """One panel, one line per cable, of ``var`` times ``scale`` against time (``slack``: shade slack spans)."""
     import matplotlib
 
     require(ds, var)
     with matplotlib.rc_context(FONT):
         fig, (ax,) = new_figure()
         _per_cable(ax, ds, var, scale)
+        if slack:
+            _slack_spans(ax, ds)
         ax.set_xlabel("time t [s]")
         style_axes(ax, ylabel)
         fig.suptitle(titled(title, ds))
@@ -50,7 +61,7 @@ def _per_cable_figure(ds, path, var: str, scale: float, ylabel: str, title: str)
 
 def plot_tensions(ds, path) -> Path:
     """Cable tensions at the platform joints vs time, kN (the paper's Figure 7)."""
-    return _per_cable_figure(ds, path, "tension", 1e-3, "tension [kN]", "Fig. 7: cable tensions")
+    return _per_cable_figure(ds, path, "tension", 1e-3, "tension [kN]", "Fig. 7: cable tensions", slack=True)
 
 
 def plot_pose(ds, path) -> Path:
