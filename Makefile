@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= results/paper-swing
 
-.PHONY: venv model test demo bench clean
+.PHONY: venv model test fuzz demo bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,10 @@ test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(PY) -m pytest -q
+
+## the property tests with 3000 examples each (a few minutes)
+fuzz: $(STAMP)
+	$(PY) -m pytest -q tests/test_fuzz_inputs.py --hypothesis-profile=fuzz --hypothesis-show-statistics
 
 ## the paper's swing case: result file, plots and a summary in $(OUT)
 demo: $(STAMP)

@@ -48,6 +48,9 @@ _EXPORTS = {
     "ModelNotFoundError": "core.model",
     "load_model": "core.model",
     "ResultFolderError": "io.result_folder",
+    "CableswingError": "errors",
+    "StaticsError": "core.statics",
+    "CompileError": "core.compiled",
     "Result": "simulation",
     "Simulation": "simulation",
     "StaticsResult": "simulation",
@@ -76,8 +79,11 @@ if TYPE_CHECKING:
     from .config.cases import list_cases, load, load_case, load_scenario
     from .config.checks import ProfileError, ScenarioError
     from .config.scenario import Scenario, scenario_from_dict
+    from .core.compiled import CompileError
     from .core.integration_loop import SlackCableError, SolverError
     from .core.model import CorruptModelError, Model, ModelNotFoundError, load_model
+    from .core.statics import StaticsError
+    from .errors import CableswingError
     from .io.result_folder import ResultFolderError
     from .simulation import Result, Simulation, StaticsResult
     from .study import Study

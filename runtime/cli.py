@@ -35,8 +35,7 @@ from .config.cases import list_cases, load_case, load_scenario
 from .config.checks import ScenarioError
 from .config.overrides import parse_overrides
 from .config.scenario import Scenario
-from .core.integration_loop import SlackCableError, SolverError
-from .core.model import CorruptModelError, ModelNotFoundError
+from .errors import CableswingError
 from .io.analysis_figures import (
     plot_amplitude_study,
     plot_convergence_errors,
@@ -44,7 +43,7 @@ from .io.analysis_figures import (
     plot_elasticities,
     plot_modes,
 )
-from .io.result_folder import ResultFolderError, result_folder
+from .io.result_folder import result_folder
 from .io.results import write_netcdf
 from .simulation import Result, Simulation
 from .study import Study
@@ -400,15 +399,7 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
-ERRORS = (
-    ScenarioError,
-    ModelNotFoundError,
-    CorruptModelError,
-    SlackCableError,
-    SolverError,
-    ResultFolderError,
-    ValueError,
-)
+ERRORS = (CableswingError,)
 
 
 def main(argv=None) -> int:

@@ -6,8 +6,15 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, settings
 
 from cableswing.core.model import load_model
+
+# property tests: a few hundred examples in `make test`; `make fuzz` passes --hypothesis-profile=fuzz
+_QUIET = [HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.function_scoped_fixture]
+settings.register_profile("ci", max_examples=200, deadline=None, suppress_health_check=_QUIET)
+settings.register_profile("fuzz", max_examples=3000, deadline=None, suppress_health_check=_QUIET)
+settings.load_profile("ci")
 
 PAPER = {
     "g": 10.0,

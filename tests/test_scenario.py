@@ -45,6 +45,7 @@ def test_defaults_are_the_papers():
         "compiled": True,
         "baumgarte_w": 20.0,
         "baumgarte_zeta": 1.0,
+        "max_samples": 1000000,
     }
     assert sc.actuators == paper_actuation().config()
     assert (sc.output.dir, sc.output.plots) == ("results/scenario", True)
@@ -91,7 +92,7 @@ def test_default_joints_other_m():
         ({"solvr": {}}, ["'solvr'", "'solver'"]),
         ({"solver": {"rtoll": 1e-6}}, ["solver.rtoll", "solver.rtol"]),
         ({"output": {"plot": True}}, ["output.plot", "output.plots"]),
-        ({"model": {"n": 0}}, ["model.n = 0", ">= 1"]),
+        ({"model": {"n": 0}}, ["model.n = 0", "from 1 to 1000"]),
         ({"model": {"n": 2.5}}, ["model.n = 2.5", "integer"]),
         ({"model": {"L": -1.0}}, ["model.L = -1.0", "> 0"]),
         ({"model": {"m_c": 0}}, ["model.m_c = 0", "> 0"]),

@@ -59,6 +59,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..config.checks import ScenarioError
 from ..config.ranges import RangesError, StudyParameter, apply_sample, load_ranges, parse_ranges
 from ..config.scenario import Scenario
 from ..core.model import Model, load_model
@@ -75,7 +76,7 @@ STATUS_MEANINGS = "pending ok failed"
 INDICES = {"sobol": ("S1", "S1_conf", "ST", "ST_conf"), "morris": ("mu_star", "mu_star_conf", "sigma", "mu")}
 
 
-class StudyError(ValueError):
+class StudyError(ScenarioError):
     """A study cannot be set up, resumed or analysed; the message says why and what to do."""
 
 

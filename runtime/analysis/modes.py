@@ -42,6 +42,7 @@ import casadi as ca
 import numpy as np
 import scipy.linalg as sla
 
+from ..config.checks import ScenarioError
 from ..core.model import Model
 from ..core.reduced_ode import Reduction
 from ..core.statics import held_coordinates, static_equilibrium
@@ -135,7 +136,7 @@ def tangent_basis(model: Model, p, G: np.ndarray) -> np.ndarray:
 def _symmetric(A: np.ndarray, what: str) -> np.ndarray:
     asym = np.abs(A - A.T).max() / max(np.abs(A).max(), 1e-300)
     if asym > 1e-8:
-        raise ValueError(
+        raise ScenarioError(
             f"linearised {what} is not symmetric (relative asymmetry {asym:.1e}): "
             "the forces at rest are not conservative"
         )
@@ -151,7 +152,7 @@ def _condense(Mr, Kr, T, floating):
     nr = Mr.shape[0]
     keep = np.setdiff1d(np.arange(nr), floating)
     if np.abs(Kr[np.ix_(floating, np.arange(nr))]).max(initial=0.0) > 1e-9 * np.abs(Kr).max():
-        raise ValueError("a coordinate held in the statics (rigid-body motion) has stiffness in this model")
+        raise ScenarioError("a coordinate held in the statics (rigid-body motion) has stiffness in this model")
     E = np.zeros((nr, keep.size))
     E[keep, np.arange(keep.size)] = 1.0
     if floating.size:
@@ -266,7 +267,7 @@ def modal_analysis(model: Model, p, l0, q0=None) -> ModalResult:
     Mc, Kc, E = _condense(Mr, Kr, T, floating)
     w2, V = _eig(Kc, Mc)
     if w2.min() < -1e-9 * np.abs(w2).max():
-        raise ValueError(f"the static state is unstable (omega^2 = {w2.min():.3e} 1/s^2)")
+        raise ScenarioError(f"the static state is unstable (omega^2 = {w2.min():.3e} 1/s^2)")
     S = _localise(T @ (E @ V), w2, np.diag(M))
     shapes = np.column_stack([_normalise(model, p, s) for s in S.T])
     labels, frac = zip(*(_label(model, M, s) for s in shapes.T))

@@ -50,8 +50,10 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from ..config.checks import ScenarioError
 
-class OutputError(ValueError):
+
+class OutputError(ScenarioError):
     """An output name is unknown or out of range; the message lists the allowed names."""
 
 

@@ -22,8 +22,10 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
+from ..errors import CableswingError
 
-class ScenarioError(ValueError):
+
+class ScenarioError(CableswingError, ValueError):
     """Invalid input: the message names the key, the value and what is allowed."""
 
 
@@ -82,11 +84,12 @@ def _range_text(low, high, low_open, high_open) -> str:
     return " and ".join(parts)
 
 
-def check_integer(key: str, value: Any, low: int = 1, error: type = ScenarioError) -> int:
+def check_integer(key: str, value: Any, low: int = 1, error: type = ScenarioError, high: int | None = None) -> int:
     if not isinstance(value, int) or isinstance(value, bool):
         raise error(f"{key} = {value!r}: expected an integer, got {type(value).__name__}")
-    if value < low:
-        raise error(f"{key} = {value!r}: must be an integer >= {low}")
+    if value < low or (high is not None and value > high):
+        limits = f">= {low}" if high is None else f"from {low} to {high}"
+        raise error(f"{key} = {value!r}: must be an integer {limits}")
     return value
 
 

@@ -13,7 +13,7 @@ Examples
 >>> resolve_model({"n": 0})
 Traceback (most recent call last):
 ...
-cableswing.config.checks.ScenarioError: model.n = 0: must be an integer >= 1
+cableswing.config.checks.ScenarioError: model.n = 0: must be an integer from 1 to 1000
 """
 
 from __future__ import annotations
@@ -31,6 +31,9 @@ BASES = ("paper", "enriched")
 CONSTRAINTS = ("linear", "exact")
 #: joint_radius default; joints are spread evenly on this circle from 45 degrees
 JOINT_RADIUS = 2.07
+#: a sanity bound, far above any rig (the paper's has 4 cables; cable robots 6 to 12) and any generated model
+#: (generation takes minutes at n = 100): beyond them the input is a typo, not a rig
+MAX_CABLES, MAX_MODES, MAX_SHEAVES = 64, 1000, 64
 #: per-cable scalar quantities: key -> (lower bound, open?)
 PER_CABLE = {"rho": (0.0, True), "L": (0.0, True), "E": (0.0, True), "A": (0.0, True), "eta": (0.0, False)}
 
@@ -126,15 +129,16 @@ def resolve_model(raw: Mapping) -> ModelSection:
     check_keys("model", check_table("model", raw), defaults)
     cfg = {**defaults, **raw}
     out: dict[str, Any] = {
-        "n": check_integer("model.n", cfg["n"]),
+        "n": check_integer("model.n", cfg["n"], high=MAX_MODES),
         "basis": check_choice("model.basis", cfg["basis"], BASES),
         "constraint": check_choice("model.constraint", cfg["constraint"], CONSTRAINTS),
-        "cables": check_integer("model.cables", cfg["cables"]),
+        "cables": check_integer("model.cables", cfg["cables"], high=MAX_CABLES),
     }
     m = out["cables"]
     for key, (low, open_) in PER_CABLE.items():
         out[key] = _per_cable(f"model.{key}", cfg[key], m, low=low, low_open=open_)
-    out["g"] = _number("model.g", cfg["g"], low=0.0)
+    # the taut-cable model hangs the platform on its cables: without gravity nothing loads them (statics singular)
+    out["g"] = _number("model.g", cfg["g"], low=0.0, low_open=True)
     out["m_c"] = _number("model.m_c", cfg["m_c"], low=0.0, low_open=True)
     out["I_c"] = _inertia("model.I_c", cfg["I_c"])
     counts = _sheave_counts(raw, cfg, m)
@@ -149,7 +153,42 @@ def resolve_model(raw: Mapping) -> ModelSection:
         if cfg["joints"] is not None
         else default_joints(m, out["joint_radius"])
     )
+    _check_taut_equilibrium(out["joints"])
     return ModelSection(**{key: out[key] for key in defaults})
+
+
+def _check_taut_equilibrium(joints: list[list[float]]) -> None:
+    """Refuse a layout on which no static equilibrium has every cable taut.
+
+    In the static state the cables hang vertically from their exit points, so their tensions T_i >= 0 must
+    balance the weight and its moments: sum T_i = m_c g, sum T_i (x_i, y_i) = 0. That has a solution with
+    every T_i > 0 exactly when the centroid lies strictly inside the convex hull of the joints seen from
+    above (for two cables: strictly between them on their line). Solved as the linear programme "largest
+    smallest tension" for a unit weight. Without this check Newton's method found no statics and said why
+    only vaguely (collinear joints off the centroid, a joint on the hull's edge).
+    """
+    from scipy.optimize import linprog
+
+    b = np.asarray(joints, float)[:, :2]
+    m = len(b)
+    scale = max(float(np.abs(b).max()), 1e-300)
+    A_eq = np.vstack([np.r_[np.ones(m), 0.0], np.c_[b.T / scale, np.zeros(2)]])
+    A_ub = np.c_[-np.eye(m), np.ones(m)]  # t <= T_i
+    res = linprog(
+        np.r_[np.zeros(m), -1.0],
+        A_ub=A_ub,
+        b_ub=np.zeros(m),
+        A_eq=A_eq,
+        b_eq=[1.0, 0.0, 0.0],
+        bounds=[(0, None)] * m + [(0, 1)],
+        method="highs",
+    )
+    if res.status != 0 or -res.fun < 1e-9:
+        raise ScenarioError(
+            f"model.joints = {np.round(np.asarray(joints, float), 6).tolist()}: no static equilibrium has every "
+            "cable taut, because the platform's centroid (x = y = 0) is not strictly inside the joints' outline "
+            "seen from above (for two cables: strictly between them); move the joints around the centroid"
+        )
 
 
 def _expand(value, m: int) -> list:
@@ -210,8 +249,8 @@ def _sheave_counts(raw: Mapping, cfg: Mapping, m: int) -> tuple[int, ...]:
     if is_list(value):
         if len(value) != m:
             raise ScenarioError(f"{key} = {list(value)!r}: expected one integer or a list of {m} (model.cables)")
-        return tuple(check_integer(f"{key}[{i}]", v) for i, v in enumerate(value))
-    return (check_integer(key, value),) * m
+        return tuple(check_integer(f"{key}[{i}]", v, high=MAX_SHEAVES) for i, v in enumerate(value))
+    return (check_integer(key, value, high=MAX_SHEAVES),) * m
 
 
 def _per_cable_lists(key: str, value, counts: tuple[int, ...]) -> list[list]:

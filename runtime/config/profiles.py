@@ -147,6 +147,17 @@ class PaperProfile(Profile):
     frequency: float = 0.1
     t_start: float = 1.0
 
+    def __post_init__(self):
+        try:
+            jerk = self.jerk
+        except (ZeroDivisionError, OverflowError):
+            jerk = math.inf
+        if not math.isfinite(jerk):
+            raise ProfileError(
+                f"t_start = {self.t_start!r}: too short for amplitude {self.amplitude!r} and frequency "
+                f"{self.frequency!r}: the start's jerk 2 A omega / t_start^2 is not a finite number"
+            )
+
     @property
     def omega(self) -> float:
         return 2.0 * math.pi * self.frequency
@@ -420,7 +431,7 @@ def profile_from_config(cfg: Mapping[str, Any], base_dir: Path | None = None, *,
     if not isinstance(cfg, Mapping):
         raise ProfileError(f"{key_prefix or 'profile'} = {cfg!r}: expected a table with key 'kind'")
     kind = cfg.get("kind", REQUIRED)
-    if kind is REQUIRED or kind not in PROFILE_KEYS:
+    if kind is REQUIRED or not isinstance(kind, str) or kind not in PROFILE_KEYS:
         got = "missing" if kind is REQUIRED else f"= {kind!r}"
         raise ProfileError(f"{join_key(key_prefix, 'kind')} {got}: allowed kinds are {', '.join(PROFILE_KEYS)}")
     values = _check_profile_keys(kind, cfg, key_prefix)
@@ -428,7 +439,10 @@ def profile_from_config(cfg: Mapping[str, Any], base_dir: Path | None = None, *,
         return _table_profile(values, base_dir, key_prefix)
     if kind == "expression":
         return _expression_profile(values, key_prefix)
-    return KINDS[kind](**values)
+    try:
+        return KINDS[kind](**values)
+    except ProfileError as exc:  # the profile names its own field; put it in context
+        raise ProfileError(join_key(key_prefix, str(exc)) if key_prefix else str(exc)) from None
 
 
 def _check_profile_keys(kind: str, cfg: Mapping, key_prefix: str) -> dict:

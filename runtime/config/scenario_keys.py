@@ -88,7 +88,8 @@ def _materialize_actuators(raw: dict, actuators: Mapping[str, Mapping]) -> None:
 
 def _drop_keys_of_other_kinds(table: dict) -> None:
     # after `actuators.A.kind=sine` the paper's t_start would be an unknown key
-    accepted = PROFILE_KEYS.get(table.get("kind"), {})
+    kind = table.get("kind")
+    accepted = PROFILE_KEYS.get(kind, {}) if isinstance(kind, str) else {}
     for k in [k for k in table if k not in accepted and k not in ("kind", "cables")]:
         del table[k]
 

@@ -16,6 +16,7 @@ unknown key 'solver.rtoll'
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -53,6 +54,9 @@ class SolverSection:
     compiled: bool = True  # evaluate the reduced ODE from compiled C
     baumgarte_w: float = 20.0  # 1/s, DAE: natural frequency of Baumgarte's constraint stabilisation
     baumgarte_zeta: float = 1.0  # DAE: its damping ratio
+    #: output samples t_end / dt + 1 at most: the result holds some 30 numbers per cable and sample, so a million
+    #: samples of the paper's rig (n = 10) take about 1.3 GB in memory, before the NetCDF file is written
+    max_samples: int = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -81,13 +85,25 @@ def resolve_solver(raw: Mapping, t_end: float, constraint: str) -> SolverSection
         compiled=check_boolean("solver.compiled", cfg["compiled"]),
         baumgarte_w=check_number("solver.baumgarte_w", cfg["baumgarte_w"], low=0.0, low_open=True),
         baumgarte_zeta=check_number("solver.baumgarte_zeta", cfg["baumgarte_zeta"], low=0.0, low_open=True),
+        max_samples=check_integer("solver.max_samples", cfg["max_samples"]),
     )
+    _check_samples(out, t_end)
     if out.method == "ode" and constraint == "exact":
         raise ScenarioError(
             "solver.method = 'ode' needs model.constraint = 'linear': the exact constraint has no "
             "ODE reduction (docs/model.md section 6); set solver.method = 'dae'"
         )
     return out
+
+
+def _check_samples(solver: SolverSection, t_end: float) -> None:
+    samples = math.floor(t_end / solver.dt + 1e-9) + 2  # the last one at t_end
+    if samples > solver.max_samples:
+        raise ScenarioError(
+            f"t_end = {t_end:g} s with solver.dt = {solver.dt:g} s gives {samples:.3g} output samples, more than "
+            f"solver.max_samples = {solver.max_samples} (about {samples * 1.3e-3:.3g} MB of results for the paper's "
+            "rig): raise solver.dt, shorten t_end, or raise solver.max_samples if the memory is there"
+        )
 
 
 def resolve_output(raw: Mapping, name: str) -> OutputSection:

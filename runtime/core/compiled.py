@@ -32,6 +32,7 @@ from pathlib import Path
 import casadi as ca
 
 from .. import settings
+from ..errors import CableswingError
 from ..io.atomic import atomic_path
 
 log = logging.getLogger("cableswing")
@@ -41,7 +42,7 @@ log = logging.getLogger("cableswing")
 FLAGS = ("-O1", "-fPIC", "-shared")
 
 
-class CompileError(RuntimeError):
+class CompileError(CableswingError, RuntimeError):
     """The C compiler failed on generated code."""
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..config.checks import ScenarioError
 from ..config.sections import STARTS
 from .model import Model
 from .statics import StaticState, static_equilibrium
@@ -51,7 +52,7 @@ def initial_velocities(model: Model, p, q0, l0, v0, start: str = "impulsive") ->
     (modal rates zero) and the platform moving with the actuators.
     """
     if start not in STARTS:
-        raise ValueError(f"solver.start must be one of {STARTS}, got {start!r}")
+        raise ScenarioError(f"solver.start must be one of {STARTS}, got {start!r}")
     n, m = model.n_q, model.m
     zq = np.zeros(n)
     zm = np.zeros(m)
@@ -64,7 +65,7 @@ def initial_velocities(model: Model, p, q0, l0, v0, start: str = "impulsive") ->
     Gp = G[:, -6:]
     pose_d, *_ = np.linalg.lstsq(Gp, b, rcond=None)
     if np.linalg.norm(Gp @ pose_d - b) > 1e-9 * np.linalg.norm(b):
-        raise ValueError(
+        raise ScenarioError(
             "start = 'translate' is inconsistent for this actuation: the platform cannot move with "
             f"actuator rates v(0) = {np.round(v0, 6).tolist()} m/s without stretching the cables; "
             "use start = 'impulsive'"

@@ -11,6 +11,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..config.checks import ScenarioError
 from ..config.sections import METHODS, SolverSection
 from .dae import integrate_dae
 from .integration_loop import Trajectory
@@ -23,9 +24,9 @@ def integrate(
 ) -> Trajectory:
     """Integrate from (q0, qd0) at t = 0 to t_end; ``progress`` is a tqdm-like bar in seconds of simulated time."""
     if opts.method not in METHODS:
-        raise ValueError(f"solver.method must be one of {METHODS}, got {opts.method!r}")
+        raise ScenarioError(f"solver.method must be one of {METHODS}, got {opts.method!r}")
     if opts.method == "ode" and model.constraint != "linear":
-        raise ValueError(
+        raise ScenarioError(
             "the ODE path needs the linear constraints (the exact variant has no ODE "
             "reduction): set solver.method = 'dae' or model.constraint = 'linear'"
         )

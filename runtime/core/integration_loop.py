@@ -18,13 +18,14 @@ import casadi as ca
 import numpy as np
 
 from ..config.sections import SolverSection
+from ..errors import CableswingError
 
 
-class SolverError(RuntimeError):
+class SolverError(CableswingError, RuntimeError):
     """The integrator failed; the message says when and why."""
 
 
-class SlackCableError(RuntimeError):
+class SlackCableError(CableswingError, RuntimeError):
     """A cable tension went negative: the model (taut cables) no longer holds."""
 
 

@@ -35,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from .. import settings
+from ..errors import CableswingError
 from ..generated import (
     FORMAT_VERSION,
     GENERATED_DIR,
@@ -48,11 +49,11 @@ from ..generated import (
 PAPER_SHEAVES = (3, 3, 3, 3)
 
 
-class ModelNotFoundError(FileNotFoundError):
+class ModelNotFoundError(CableswingError, FileNotFoundError):
     """The requested model has not been generated."""
 
 
-class CorruptModelError(RuntimeError):
+class CorruptModelError(CableswingError, RuntimeError):
     """A generated model's files do not match their digests, or it has another format than the runtime reads."""
 
 

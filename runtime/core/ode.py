@@ -14,6 +14,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..config.checks import ScenarioError
 from ..config.sections import SCHEMES, SolverSection
 from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
 from .model import Model
@@ -46,7 +47,7 @@ def ode_scheme(model: Model, p, scheme: str = "auto") -> str:
     and there Adams' stability bound makes it 15 times slower than BDF (measured, eta = 1e-4 s).
     """
     if scheme not in SCHEMES:
-        raise ValueError(f"solver.scheme must be one of {SCHEMES}, got {scheme!r}")
+        raise ScenarioError(f"solver.scheme must be one of {SCHEMES}, got {scheme!r}")
     if scheme != "auto":
         return scheme
     eta = [float(p[k]) for k in model.parameter_indices("eta")]

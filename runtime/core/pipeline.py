@@ -29,6 +29,7 @@ import numpy as np
 import xarray as xr
 
 from ..config.actuation import Actuation
+from ..config.checks import ScenarioError
 from ..config.scenario import Scenario
 from .initial_state import initial_state
 from .integrate import integrate
@@ -71,7 +72,7 @@ def check_sheaves_stay_on_cable(sc: Scenario, l: np.ndarray) -> None:
     for i, s in enumerate(sc.model.sheave_positions()):
         lo, hi = float(np.min(l[:, i])), float(np.max(l[:, i]))
         if min(s) - hi <= 0 or max(s) - lo >= L[i]:
-            raise ValueError(
+            raise ScenarioError(
                 f"cable {i + 1}: the actuator moves it by l in [{lo:.4g}, {hi:.4g}] m, which "
                 f"pulls its end past a sheave (sheave_s = {s} m, L = {L[i]} m); reduce the "
                 "amplitude or move the sheaves"

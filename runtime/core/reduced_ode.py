@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import casadi as ca
 
+from ..config.checks import ScenarioError
 from .compiled import compile_functions
 from .model import Model
 
@@ -54,7 +55,7 @@ class Reduction:
 
     def __init__(self, model: Model, p: ca.SX):
         if model.constraint != "linear":
-            raise ValueError(
+            raise ScenarioError(
                 f"the ODE reduction needs the linear constraints; model {model.name} has "
                 f"'{model.constraint}' constraints: use method 'dae'"
             )

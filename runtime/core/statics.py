@@ -24,12 +24,13 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..errors import CableswingError
 from .model import Model
 
 HELD_LINEAR = ("x", "y", "gamma")
 
 
-class StaticsError(RuntimeError):
+class StaticsError(CableswingError, RuntimeError):
     """Newton's method did not find the static equilibrium."""
 
 
@@ -116,6 +117,16 @@ def static_equilibrium(
             return StaticState(z[:n].copy(), z[n:].copy(), float(np.max(np.abs(r[free]))), it)
     raise StaticsError(
         f"static equilibrium not found in {max_iter} Newton iterations "
-        f"(last relative step {np.max(np.abs(step) / scale[free]):.2e}); "
-        "check that every cable is taut (positive tension) for these parameters and l"
+        f"(last relative step {np.max(np.abs(step) / scale[free]):.2e}); " + _hint(model, p)
     )
+
+
+def _hint(model: Model, p) -> str:
+    joints = np.array([[p[model.parameter_index(f"joint_{ax}", i)] for ax in "xy"] for i in range(1, model.m + 1)])
+    size = max(float(np.abs(joints).max()), 1e-300)
+    if model.m > 2 and np.linalg.matrix_rank(np.c_[np.ones(model.m), joints / size], tol=1e-9) < 3:
+        return (
+            "the joints lie on one line seen from above, so nothing holds the platform's rotation about it; "
+            "spread them around the centroid (model.joints)"
+        )
+    return "check that every cable is taut (positive tension) for these parameters and l"

@@ -29,10 +29,11 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..errors import CableswingError
 from .atomic import umask
 
 
-class ResultFolderError(OSError):
+class ResultFolderError(CableswingError, OSError):
     """The results folder cannot be written: the message names it and says why."""
 
 
