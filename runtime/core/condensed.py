@@ -1,0 +1,294 @@
+"""The condensed model (``model.reduction = "condensed"``): cables in their static response to the platform.
+
+Quasi-static condensation of the cables (Guyan reduction, with the whole
+nonlinear platform kept): for a platform pose and actuator positions l, cable
+i's modal coordinates are those of its static equilibrium under its
+constraint U1_i^T q_i = -d_i, d_i = G_p,i pose + C_i l + g_i(0) (linear
+constraints only). With the cable stiffness K_i = EA_i/L_i kappa and the
+gravity load f_i(l_i) of the hanging segment,
+
+    q_i = t_i d_i + B_i f_i(l),  t_i = -K_i^-1 U1_i / (U1_i^T K_i^-1 U1_i),  B_i = (I + t_i U1_i^T) K_i^-1.
+
+t_i and B_i depend on the parameters only (K_i and U1_i are constant: this
+is checked on the generated functions, :func:`check_structure`); they are
+computed once per parameter vector, as the input ``c`` of every function
+here, and not baked into the C. So q = T pose + t0(l), T = dq/dpose is
+constant and t0 is affine in l except for the gravity load, whose boundary
+xi_v = (s_v - l) / L moves with l; that term (about 1e-7 m of cable
+coordinate per metre of l on paper-swing) is kept exactly, so the static
+state at t = 0 is the full model's, and qdd carries its curvature:
+qd = T pose_d + J_l v, qdd = T pose_dd + J_l a + (dJ_l/dl v) v.
+
+Lagrange's equations are projected on T (Galerkin): T^T M T pose_dd =
+T^T (Q - M (J_l a + (dJ_l/dl v) v)). The state is x = (pose, pose_d, w): 12
+states and the two work integrals of docs/model.md section 11. The tensions
+are the projection on J_l, lam = -C^-T J_l^T (M qdd - Q): the force each
+cable's static shape carries into the actuator motion. With that choice the
+neglected cable forces (M qdd - Q - G^T lam, orthogonal to T and J_l) do no
+work, so the energy balance holds as for the full model.
+
+What it neglects: the cables' own dynamics, that is the axial cable
+vibration (the lowest cable mode of paper-swing is at 131.685 Hz): the
+kilohertz content of the tensions at the actuation's break points (a jump of
+acceleration rings the cables) and the cables' inertia beyond their static
+shape moving with the platform. Its tension error against the converged full
+model is that unmodelled vibration: a few newtons on paper-swing (README).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..config.checks import ScenarioError
+from ..config.sections import SCHEMES, SolverSection
+from .compiled import compile_functions
+from .integration_loop import Trajectory, check_slack, output_segments, run_chunks
+from .model import Model
+from .reduced_ode import WORK_SCALE
+
+INPUTS = ("x", "l", "v", "a", "p", "c")
+#: relative size of U1^T K^-1 U1 against |U1|^2 / |K| below which a cable's static response is refused
+SINGULAR = 1e-12
+
+
+def pose_indices(model: Model) -> list[int]:
+    """Positions in q of the platform pose (x, y, z, alpha, beta, gamma)."""
+    return [model.q_names.index(k) for k in model.pose_names]
+
+
+def refuse_unless_condensable(model: Model, method: str = "ode") -> None:
+    """ScenarioError unless the condensation applies: linear constraints, the ODE path."""
+    if model.constraint != "linear":
+        raise ScenarioError(
+            f"model.reduction = 'condensed' needs model.constraint = 'linear' (model {model.name} has "
+            f"'{model.constraint}'): the static response is affine only for a constant constraint Jacobian"
+        )
+    if method != "ode":
+        raise ScenarioError(
+            f"model.reduction = 'condensed' runs on the ODE path only, not solver.method = {method!r}: "
+            "the condensed model has no constraints left to keep in a DAE"
+        )
+
+
+class CableStatics:
+    """The cables' static terms in SX: stiffness K (n_c x n_c), gravity load f(l), constraint rows U1."""
+
+    def __init__(self, model: Model):
+        n, m = model.n_q, model.m
+        self.cables = [k for k in range(n) if k not in set(pose_indices(model))]
+        self.q, self.l = ca.SX.sym("q", n), ca.SX.sym("l", m)
+        self.p = ca.SX.sym("p", len(model.p_names))
+        z, zm = ca.SX.zeros(n), ca.SX.zeros(m)
+        Q = model["generalized_forces"](self.q, z, self.l, zm, zm, self.p)[self.cables]
+        self.K = -ca.jacobian(Q, self.q[self.cables])
+        self.coupling = ca.jacobian(Q, self.q[pose_indices(model)])
+        self.f = ca.substitute(Q, self.q, z)
+        self.G = model["constraint_jacobian"](z, z, zm, zm, zm, self.p)[:, self.cables]
+        self.model = model
+
+
+def check_structure(model: Model) -> None:
+    """Refuse a model whose cable stiffness or constraint rows vary with q or l, or that couples cables.
+
+    The condensation's matrices are constant only if they do not: true of the generated linear models
+    (elastic energy quadratic, gravity linear in q), checked here rather than assumed.
+    """
+    s = CableStatics(model)
+    ql = ca.vertcat(s.q, s.l)
+    if ca.depends_on(s.K, ql) or ca.depends_on(s.G, ql) or ca.depends_on(s.coupling, ql):
+        raise ScenarioError(f"model {model.name}: cable stiffness or constraint depends on q or l; cannot condense")
+    if ca.depends_on(s.f, s.q):
+        raise ScenarioError(f"model {model.name}: the cables' load at rest depends on q; cannot condense")
+    if s.coupling.nnz() and not ca.is_equal(ca.simplify(s.coupling), ca.SX.zeros(s.coupling.shape)):
+        raise ScenarioError(f"model {model.name}: cable forces depend on the pose; cannot condense")
+
+
+def statics_function(model: Model) -> ca.Function:
+    """p -> (K, G_c): the cables' stiffness and constraint rows, numbers for one parameter vector."""
+    key = "condensed_statics"
+    if key not in model.cache:
+        check_structure(model)
+        s = CableStatics(model)
+        model.cache[key] = ca.Function(key, [s.p], [s.K, s.G])
+    return model.cache[key]
+
+
+def data_size(model: Model) -> int:
+    """Length of c: per cable, t_i (n_b) then B_i (n_b x n_b, column-major)."""
+    return model.m * (model.n_b + model.n_b**2)
+
+
+def data_function(model: Model) -> ca.Function:
+    """p -> c, the static-response data (t_i, B_i per cable), differentiable in p (sensitivities, optimisers)."""
+    key = "condensed_data"
+    if key not in model.cache:
+        p = ca.MX.sym("p", len(model.p_names))
+        K, G = statics_function(model)(p)
+        parts = []
+        for i in range(model.m):
+            b = model.cable_block(i)
+            Ki, u = K[b, b], G[i, b].T
+            Kinv = ca.solve(Ki, ca.MX.eye(model.n_b))
+            t = -(Kinv @ u) / (u.T @ Kinv @ u)
+            parts += [t, ca.vec(Kinv + t @ (u.T @ Kinv))]
+        model.cache[key] = ca.Function(key, [p], [ca.vertcat(*parts)], ["p"], ["c"])
+    return model.cache[key]
+
+
+def condensation_data(model: Model, p) -> np.ndarray:
+    """c for one parameter vector, computed once; ScenarioError where a cable's static response is singular."""
+    refuse_unless_condensable(model)
+    K, G = (np.asarray(x) for x in statics_function(model)(np.asarray(p, float)))
+    for i in range(model.m):
+        b = model.cable_block(i)
+        Ki, u = K[b, b], G[i, b]
+        scale = max(np.abs(Ki).max(), np.finfo(float).tiny)
+        eig = np.linalg.eigvalsh(0.5 * (Ki + Ki.T) / scale)
+        if eig.min() <= SINGULAR * eig.max() or not np.allclose(Ki, Ki.T, rtol=1e-12, atol=1e-12 * scale):
+            raise ScenarioError(
+                f"model.reduction = 'condensed': cable {i + 1}'s static response is singular: its stiffness "
+                f"E A / L kappa has eigenvalues {(eig * scale).tolist()} (check E and A of cable {i + 1})"
+            )
+        if u @ np.linalg.solve(Ki, u) <= SINGULAR * (u @ u) / scale:
+            raise ScenarioError(
+                f"model.reduction = 'condensed': cable {i + 1}'s end displacement has no static response "
+                f"(constraint row U1 = {u.tolist()})"
+            )
+    return np.asarray(data_function(model)(np.asarray(p, float))).ravel()
+
+
+class CondensedSymbols:
+    """The condensed system in SX: q(pose, l), its rates, the projected Mr and r, and the tensions."""
+
+    def __init__(self, model: Model):
+        m, n, nb = model.m, model.n_q, model.n_b
+        self.p, self.c = ca.SX.sym("p", len(model.p_names)), ca.SX.sym("c", data_size(model))
+        self.x = ca.SX.sym("x", 14)
+        self.l, self.v, self.a = (ca.SX.sym(k, m) for k in ("l", "v", "a"))
+        pose, pose_d = self.x[:6], self.x[6:12]
+        self.q = self.static_response(model, pose)
+        self.T, Jl = ca.jacobian(self.q, pose), ca.jacobian(self.q, self.l)
+        self.qd = self.T @ pose_d + Jl @ self.v
+        bias = Jl @ self.a + ca.jtimes(Jl @ self.v, self.l, self.v)  # qdd = T pose_dd + bias
+        args = (self.q, self.qd, self.l, self.v, self.a, self.p)
+        self.M, self.Q = model["mass_matrix"](*args), model["generalized_forces"](*args)
+        self.Mr = self.T.T @ self.M @ self.T
+        self.r = self.T.T @ (self.Q - self.M @ bias)
+        zn, zm = ca.SX.zeros(n), ca.SX.zeros(m)
+        C = ca.jacobian(model["constraint"](zn, zn, self.l, zm, zm, self.p), self.l)
+        self.bias, self.Jl, self.C, self.model, self.n_b = bias, Jl, C, model, nb
+
+    def static_response(self, model: Model, pose: ca.SX) -> ca.SX:
+        """q with the cables in static equilibrium at this pose and l (the module docstring's formula)."""
+        m, n, nb = model.m, model.n_q, model.n_b
+        zm = ca.SX.zeros(m)
+        q = ca.SX.zeros(n)
+        q[pose_indices(model)] = pose
+        d = model["constraint"](q, ca.SX.zeros(n), self.l, zm, zm, self.p)  # the cable coordinates are 0 in q yet
+        s = CableStatics(model)
+        f = ca.substitute(s.f, ca.vertcat(s.l, s.p), ca.vertcat(self.l, self.p))
+        out = [None] * m
+        for i in range(m):
+            k = i * (nb + nb**2)
+            t, B = self.c[k : k + nb], ca.reshape(self.c[k + nb : k + nb + nb**2], nb, nb)
+            out[i] = t * d[i] + B @ f[i * nb : (i + 1) * nb]
+        cables = [k for k in range(n) if k not in set(pose_indices(model))]
+        q[cables] = ca.vertcat(*out)
+        return q
+
+    @property
+    def inputs(self):
+        return [self.x, self.l, self.v, self.a, self.p, self.c]
+
+    def recover(self, acc):
+        """(qdd, lam): the tensions from the projection on J_l, lam = -C^-T J_l^T (M qdd - Q)."""
+        qdd = self.T @ acc + self.bias
+        lam = -ca.solve(self.C.T, self.Jl.T @ (self.M @ qdd - self.Q))
+        return qdd, lam
+
+
+def symbolic_functions(model: Model) -> tuple[list[ca.Function], dict]:
+    """condensed_ode, its Jacobian blocks and condensed_outputs (not compiled), all of (x, l, v, a, p, c)."""
+    s = CondensedSymbols(model)
+    # Mr is 6 x 6: solved symbolically (a few hundred operations), so that CasADi differentiates the whole
+    # right-hand side itself
+    acc = ca.solve(s.Mr, s.r)
+    qdd, lam = s.recover(acc)
+    force = model["actuator_force"](s.q, s.qd, s.l, s.v, s.a, s.p, qdd, lam)
+    dissipation = model["dissipation"](s.q, s.qd, s.l, s.v, s.a, s.p)
+    power = WORK_SCALE * ca.vertcat(ca.dot(force, s.v), 2 * dissipation)
+    xdot = ca.vertcat(s.x[6:12], acc, power)
+    ode = ca.Function("condensed_ode", s.inputs, [xdot], list(INPUTS), ["xdot"])
+    out = ca.SX.sym("out_xdot", xdot.sparsity())
+    names = list(INPUTS) + ["out_xdot"]
+    jac_x = ca.Function("condensed_ode_jac_x", s.inputs + [out], [ca.jacobian(xdot, s.x)], names, ["jac_xdot_x"])
+    blocks = [ca.jacobian(xdot, u) for u in s.inputs[1:]]
+    jac_u = ca.Function("condensed_ode_jac_u", s.inputs + [out], blocks, names, [f"jac_xdot_{k}" for k in INPUTS[1:]])
+    outputs = ca.Function("condensed_outputs", s.inputs, [s.q, s.qd, qdd, lam], list(INPUTS), ["q", "qd", "qdd", "lam"])
+    return [ode, jac_x, jac_u, outputs], {"condensed_ode": ("condensed_ode_jac_x", "condensed_ode_jac_u")}
+
+
+def condensed_functions(model: Model, compiled: bool = True) -> dict[str, ca.Function]:
+    """The condensed model's functions by name, built once per model (compiled when a C compiler is there).
+
+    ``condensed_ode`` (x, l, v, a, p, c) -> xdot, x = (pose, pose_d, w); ``condensed_outputs`` -> (q, qd,
+    qdd, lam); c from :func:`condensation_data`.
+    """
+    refuse_unless_condensable(model)
+    key = ("condensed", compiled)
+    if key not in model.cache:
+        check_structure(model)
+        functions, jacobians = symbolic_functions(model)
+        if compiled:
+            name = model.name.replace("-", "_") + "_condensed"
+            model.cache[key] = compile_functions(name, functions, jacobians)
+        else:
+            model.cache[key] = {f.name(): f for f in functions}
+    return model.cache[key]
+
+
+def condensed_problem(model: Model, actuation: ca.Function, c, compiled: bool = True) -> dict:
+    """The CVODES problem with this run's actuation and data c (a constant); parameters (p, t0) as on the ODE path."""
+    fns = condensed_functions(model, compiled=compiled)
+    tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
+    x, p = ca.MX.sym("x", 14), ca.MX.sym("p", len(model.p_names))
+    l, v, a = actuation(tau + t0)
+    return {"t": tau, "x": x, "p": ca.vertcat(p, t0), "ode": fns["condensed_ode"](x, l, v, a, p, ca.DM(c))}
+
+
+def condensed_scheme(scheme: str = "auto") -> str:
+    """CVODES's scheme for the condensed model: "auto" is Adams, damped or not.
+
+    Without the cable modes nothing is stiff (Kelvin-Voigt damping of the platform modes through the
+    cables' static stretch is eta omega / 2 = 2e-3 of critical at eta = 1e-4 s), so BDF's Newton
+    iterations buy nothing.
+    """
+    if scheme not in SCHEMES:
+        raise ValueError(f"solver.scheme must be one of {SCHEMES}, got {scheme!r}")
+    return "adams" if scheme == "auto" else scheme
+
+
+def integrate_condensed(
+    model: Model, p, actuation: ca.Function, breaks, t_end: float, q0, qd0, opts: SolverSection, progress=None
+) -> Trajectory:
+    """The condensed model from the full model's start (q0, qd0): its pose and pose rates; Trajectory of full q."""
+    refuse_unless_condensable(model, opts.method)
+    p = np.asarray(p, float)
+    c = condensation_data(model, p)
+    dae = condensed_problem(model, actuation, c, opts.compiled)
+    pose = pose_indices(model)
+    x0 = np.concatenate([np.asarray(q0)[pose], np.asarray(qd0)[pose], np.zeros(2)])
+    grid, segs = output_segments(t_end, opts.dt, breaks)
+    scheme = condensed_scheme(opts.scheme)
+    X, _, wall, steps, stats = run_chunks("cvodes", dae, x0, p, grid, segs, opts, progress, scheme=scheme)
+    stats.update(scheme=scheme, reduction="condensed")
+    work = X[:, -2:] / WORK_SCALE
+    K = len(grid)
+    l, v, a = actuation.map(K)(grid)
+    post = condensed_functions(model, compiled=opts.compiled)["condensed_outputs"].map(K)
+    P, Cm = ca.repmat(ca.DM(p), 1, K), ca.repmat(ca.DM(c), 1, K)
+    q, qd, qdd, lam = (np.asarray(r).T for r in post(X.T, l, v, a, P, Cm))
+    tr = Trajectory(grid, q, qd, qdd, lam, wall, steps, "ode", stats, work)
+    check_slack(tr, opts.on_slack)
+    return tr
