@@ -29,6 +29,8 @@ from .checks import ScenarioError, check_choice, check_integer, check_keys, chec
 
 BASES = ("paper", "enriched")
 CONSTRAINTS = ("linear", "exact")
+#: "condensed": the cables follow pose and l through their static response (core/condensed.py)
+REDUCTIONS = ("none", "condensed")
 #: joint_radius default; joints are spread evenly on this circle from 45 degrees
 JOINT_RADIUS = 2.07
 #: per-cable scalar quantities: key -> (lower bound, open?)
@@ -67,6 +69,7 @@ class ModelSection:
     joint_radius: float = JOINT_RADIUS  # m
     joints: Any = None  # None: evenly on the joint_radius circle
     eta: Any = 0.0  # s, Kelvin-Voigt retardation time
+    reduction: str = "none"  # "none" | "condensed"
 
     @property
     def m(self) -> int:
@@ -130,7 +133,9 @@ def resolve_model(raw: Mapping) -> ModelSection:
         "basis": check_choice("model.basis", cfg["basis"], BASES),
         "constraint": check_choice("model.constraint", cfg["constraint"], CONSTRAINTS),
         "cables": check_integer("model.cables", cfg["cables"]),
+        "reduction": check_choice("model.reduction", cfg["reduction"], REDUCTIONS),
     }
+    check_reduction(out["reduction"], out["constraint"])
     m = out["cables"]
     for key, (low, open_) in PER_CABLE.items():
         out[key] = _per_cable(f"model.{key}", cfg[key], m, low=low, low_open=open_)
@@ -150,6 +155,20 @@ def resolve_model(raw: Mapping) -> ModelSection:
         else default_joints(m, out["joint_radius"])
     )
     return ModelSection(**{key: out[key] for key in defaults})
+
+
+def check_reduction(reduction: str, constraint: str, method: str = "ode") -> None:
+    """The condensed model needs the linear constraints and the ODE path (core/condensed.py)."""
+    if reduction == "condensed" and constraint != "linear":
+        raise ScenarioError(
+            f"model.reduction = 'condensed' needs model.constraint = 'linear', got {constraint!r}: "
+            "only a constant constraint Jacobian gives an affine static response of the cables"
+        )
+    if reduction == "condensed" and method != "ode":
+        raise ScenarioError(
+            f"model.reduction = 'condensed' runs on solver.method = 'ode' only, got {method!r}: "
+            "the condensed model keeps no constraint for a DAE to hold"
+        )
 
 
 def _expand(value, m: int) -> list:

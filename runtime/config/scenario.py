@@ -39,7 +39,7 @@ import tomli_w
 
 from .actuation import Actuation, actuation_from_config, paper_actuation
 from .checks import ScenarioError, check_keys, check_number, check_string, check_table
-from .model_section import ModelSection, resolve_model
+from .model_section import ModelSection, check_reduction, resolve_model
 from .parameters import parameter_vector
 from .profiles import Profile
 from .scenario_keys import TOP_KEYS, set_key
@@ -176,12 +176,15 @@ def scenario_from_dict(raw: Mapping, *, name: str | None = None, base_dir: Path 
     name = _check_name(raw.get("name", name or "scenario"))
     t_end = check_number("t_end", raw.get("t_end", T_END), low=0.0, low_open=True)
     model = resolve_model(raw.get("model", {}))
+    actuators = _resolve_actuators(raw.get("actuators"), model.m, base_dir)
+    solver = resolve_solver(raw.get("solver", {}), t_end, model.constraint)
+    check_reduction(model.reduction, model.constraint, solver.method)
     return Scenario(
         name=name,
         t_end=t_end,
         model=model,
-        actuators=_resolve_actuators(raw.get("actuators"), model.m, base_dir),
-        solver=resolve_solver(raw.get("solver", {}), t_end, model.constraint),
+        actuators=actuators,
+        solver=solver,
         output=resolve_output(raw.get("output", {}), name),
         description=check_string("description", raw.get("description", "")),
         base_dir=base_dir,
