@@ -29,6 +29,7 @@ import xarray as xr
 
 from ..config.actuation import Actuation
 from ..config.scenario import Scenario
+from .condensed import integrate_condensed
 from .initial_state import initial_state
 from .integrate import integrate
 from .integration_loop import Trajectory
@@ -107,8 +108,9 @@ def run(s: Setup, st: StaticState, qd0: np.ndarray, progress: bool = False) -> T
         sc.t_end,
         opts.rtol,
     )
+    fn = integrate_condensed if sc.model.reduction == "condensed" else integrate
     with _progress_bar(sc.t_end, progress) as bar:
-        return integrate(s.model, s.p, s.act, s.breakpoints, sc.t_end, st.q, qd0, opts, bar)
+        return fn(s.model, s.p, s.act, s.breakpoints, sc.t_end, st.q, qd0, opts, bar)
 
 
 def dataset(s: Setup, st: StaticState, tr: Trajectory) -> xr.Dataset:
