@@ -279,7 +279,9 @@ def integrate_condensed(
     dae = condensed_problem(model, actuation, c, opts.compiled)
     pose = pose_indices(model)
     x0 = np.concatenate([np.asarray(q0)[pose], np.asarray(qd0)[pose], np.zeros(2)])
-    grid, segs = output_segments(t_end, opts.dt, breaks)
+    # one chunk between break points: every restart costs the multistep method its order, and a run of a few
+    # thousand steps needs no progress bar
+    grid, segs = output_segments(t_end, opts.dt, breaks, chunk=t_end)
     scheme = condensed_scheme(opts.scheme)
     X, _, wall, steps, stats = run_chunks("cvodes", dae, x0, p, grid, segs, opts, progress, scheme=scheme)
     stats.update(scheme=scheme, reduction="condensed")
