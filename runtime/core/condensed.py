@@ -102,6 +102,10 @@ def check_structure(model: Model) -> None:
         raise ScenarioError(f"model {model.name}: the cables' load at rest depends on q; cannot condense")
     if s.coupling.nnz() and not ca.is_equal(ca.simplify(s.coupling), ca.SX.zeros(s.coupling.shape)):
         raise ScenarioError(f"model {model.name}: cable forces depend on the pose; cannot condense")
+    pattern = np.array(model["mass_matrix"].sparsity_out(0)) != 0
+    blocks = [list(range(i * model.n_b, (i + 1) * model.n_b)) for i in range(model.m)] + [pose_indices(model)]
+    if sum(pattern[np.ix_(b, b)].sum() for b in blocks) != pattern.sum():
+        raise ScenarioError(f"model {model.name}: the mass matrix is not block diagonal (cables, platform)")
 
 
 def statics_function(model: Model) -> ca.Function:
@@ -171,10 +175,14 @@ class CondensedSymbols:
         self.T, Jl = ca.jacobian(self.q, pose), ca.jacobian(self.q, self.l)
         self.qd = self.T @ pose_d + Jl @ self.v
         bias = Jl @ self.a + ca.jtimes(Jl @ self.v, self.l, self.v)  # qdd = T pose_dd + bias
+        self.model = model
         args = (self.q, self.qd, self.l, self.v, self.a, self.p)
         self.M, self.Q = model["mass_matrix"](*args), model["generalized_forces"](*args)
-        self.Mr = self.T.T @ self.M @ self.T
-        self.r = self.T.T @ (self.Q - self.M @ bias)
+        # T^T M T by T's structure (pose rows I, cable i's rows t_i G_p,i; M block diagonal): 1687 -> 1559
+        # operations for Mr and r, measured on enriched n = 1
+        Gp = ca.jacobian(self.d, pose)
+        self.Mr = self.M[self.pose, self.pose] + Gp.T @ ca.diag(self.cable_projection(self.M @ self.T_c)) @ Gp
+        self.r = self.project(self.Q - self.M @ bias, Gp)
         zn, zm = ca.SX.zeros(n), ca.SX.zeros(m)
         C = ca.jacobian(model["constraint"](zn, zn, self.l, zm, zm, self.p), self.l)
         self.bias, self.Jl, self.C, self.model, self.n_b = bias, Jl, C, model, nb
@@ -188,14 +196,29 @@ class CondensedSymbols:
         d = model["constraint"](q, ca.SX.zeros(n), self.l, zm, zm, self.p)  # the cable coordinates are 0 in q yet
         s = CableStatics(model)
         f = ca.substitute(s.f, ca.vertcat(s.l, s.p), ca.vertcat(self.l, self.p))
-        out = [None] * m
+        out, self.t = [None] * m, [None] * m
         for i in range(m):
             k = i * (nb + nb**2)
             t, B = self.c[k : k + nb], ca.reshape(self.c[k + nb : k + nb + nb**2], nb, nb)
-            out[i] = t * d[i] + B @ f[i * nb : (i + 1) * nb]
-        cables = [k for k in range(n) if k not in set(pose_indices(model))]
-        q[cables] = ca.vertcat(*out)
+            out[i], self.t[i] = t * d[i] + B @ f[i * nb : (i + 1) * nb], t
+        self.cables = [k for k in range(n) if k not in set(pose_indices(model))]
+        self.pose, self.d = pose_indices(model), d
+        q[self.cables] = ca.vertcat(*out)
+        # dq / dd_i: cable i's static shape in its own block (for the structured projections)
+        self.T_c = ca.SX(n, m)
+        for i in range(m):
+            self.T_c[i * nb : (i + 1) * nb, i] = self.t[i]
         return q
+
+    def cable_projection(self, y: ca.SX) -> ca.SX:
+        """t_i^T y_i per cable: rows (cable blocks) of y projected on each cable's static shape."""
+        nb = self.model.n_b
+        rows = [self.t[i].T @ y[i * nb : (i + 1) * nb, i if y.shape[1] > 1 else 0] for i in range(len(self.t))]
+        return ca.vertcat(*rows)
+
+    def project(self, y: ca.SX, Gp: ca.SX) -> ca.SX:
+        """T^T y: the pose rows plus G_p^T (t_i^T y_i)."""
+        return y[self.pose] + Gp.T @ self.cable_projection(y)
 
     @property
     def inputs(self):
@@ -219,13 +242,18 @@ def symbolic_functions(model: Model) -> tuple[list[ca.Function], dict]:
     dissipation = model["dissipation"](s.q, s.qd, s.l, s.v, s.a, s.p)
     power = WORK_SCALE * ca.vertcat(ca.dot(force, s.v), 2 * dissipation)
     xdot = ca.vertcat(s.x[6:12], acc, power)
-    ode = ca.Function("condensed_ode", s.inputs, [xdot], list(INPUTS), ["xdot"])
+    # every generated function called on SX expands with its own sin and cos of the same angles: common
+    # subexpression elimination takes the right-hand side from 2621 operations (80 sin and cos) to 2235 (28)
+    cse = {"cse": True}
+    ode = ca.Function("condensed_ode", s.inputs, [xdot], list(INPUTS), ["xdot"], cse)
     out = ca.SX.sym("out_xdot", xdot.sparsity())
     names = list(INPUTS) + ["out_xdot"]
-    jac_x = ca.Function("condensed_ode_jac_x", s.inputs + [out], [ca.jacobian(xdot, s.x)], names, ["jac_xdot_x"])
-    blocks = [ca.jacobian(xdot, u) for u in s.inputs[1:]]
-    jac_u = ca.Function("condensed_ode_jac_u", s.inputs + [out], blocks, names, [f"jac_xdot_{k}" for k in INPUTS[1:]])
-    outputs = ca.Function("condensed_outputs", s.inputs, [s.q, s.qd, qdd, lam], list(INPUTS), ["q", "qd", "qdd", "lam"])
+    jx = [ca.jacobian(xdot, s.x)]
+    jac_x = ca.Function("condensed_ode_jac_x", s.inputs + [out], jx, names, ["jac_xdot_x"], cse)
+    ju, ju_names = [ca.jacobian(xdot, u) for u in s.inputs[1:]], [f"jac_xdot_{k}" for k in INPUTS[1:]]
+    jac_u = ca.Function("condensed_ode_jac_u", s.inputs + [out], ju, names, ju_names, cse)
+    recovered = [s.q, s.qd, qdd, lam]
+    outputs = ca.Function("condensed_outputs", s.inputs, recovered, list(INPUTS), ["q", "qd", "qdd", "lam"], cse)
     return [ode, jac_x, jac_u, outputs], {"condensed_ode": ("condensed_ode_jac_x", "condensed_ode_jac_u")}
 
 
