@@ -289,6 +289,11 @@ def local_sensitivities(
     """
     if mode not in MODES:
         raise SensitivityError(f"mode = {mode!r}: expected one of {MODES}")
+    if sc.model.reduction != "none":
+        raise SensitivityError(
+            f"model.reduction = {sc.model.reduction!r}: local sensitivities are built on the full model "
+            "only; set model.reduction = 'none'"
+        )
     if history and mode != "forward":
         raise SensitivityError(
             "the whole tension history's derivative needs mode = 'forward' (the adjoint mode "
