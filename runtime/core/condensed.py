@@ -14,25 +14,34 @@ is checked on the generated functions, :func:`check_structure`); they are
 computed once per parameter vector, as the input ``c`` of every function
 here, and not baked into the C. So q = T pose + t0(l), T = dq/dpose is
 constant and t0 is affine in l except for the gravity load, whose boundary
-xi_v = (s_v - l) / L moves with l; that term (about 1e-7 m of cable
-coordinate per metre of l on paper-swing) is kept exactly, so the static
-state at t = 0 is the full model's, and qdd carries its curvature:
-qd = T pose_d + J_l v, qdd = T pose_dd + J_l a + (dJ_l/dl v) v.
+xi_v = (s_v - l) / L moves with l; that term (2e-6 m of cable coordinate
+per metre of l on paper-swing, against 1 for the end displacement) is kept
+exactly, so the static state at t = 0 is the full model's, and qdd carries
+its curvature: qd = T pose_d + J_l v, qdd = T pose_dd + J_l a + (dJ_l/dl v) v.
 
 Lagrange's equations are projected on T (Galerkin): T^T M T pose_dd =
 T^T (Q - M (J_l a + (dJ_l/dl v) v)). The state is x = (pose, pose_d, w): 12
 states and the two work integrals of docs/model.md section 11. The tensions
-are the projection on J_l, lam = -C^-T J_l^T (M qdd - Q): the force each
-cable's static shape carries into the actuator motion. With that choice the
+are the projection on J_l, lam = -C^-T J_l^T (M qdd - Q), which is the
+joint force of each cable in static equilibrium under all its loads,
+d'Alembert's included (mode-acceleration recovery): lam_i = -k_i (d_i +
+U1_i^T K_i^-1 f_i), k_i = 1 / (U1_i^T K_i^-1 U1_i). With that choice the
 neglected cable forces (M qdd - Q - G^T lam, orthogonal to T and J_l) do no
-work, so the energy balance holds as for the full model.
+work, so the energy balance holds as for the full model (measured 1e-7 of
+the actuator work at rtol 1e-7). Linearised about the static state it gives
+tilt 2.21734 Hz and bounce 5.31039 Hz on paper-swing (exact 2.21734, 5.31038).
 
 What it neglects: the cables' own dynamics, that is the axial cable
-vibration (the lowest cable mode of paper-swing is at 131.685 Hz): the
-kilohertz content of the tensions at the actuation's break points (a jump of
-acceleration rings the cables) and the cables' inertia beyond their static
-shape moving with the platform. Its tension error against the converged full
-model is that unmodelled vibration: a few newtons on paper-swing (README).
+vibration (the lowest cable mode of paper-swing is at 131.685 Hz), hence the
+kilohertz content of the tensions at the actuation's break points: a jump of
+acceleration rings the full model's cables, while the condensed tensions
+jump at once to their quasi-static share of the cables' inertia. Measured on
+paper-swing against the converged model (enriched n = 16, rtol 1e-10): 1.8 N
+at the sample after the 1 s break, at any E (also with E x 1e4, where the
+rest agrees to 0.05 N), and 3.1 N undamped after 20 s of the ringing the
+full model keeps. The basis only enters through the static shape: the
+enriched basis holds it exactly at any n (n = 1 suffices); the paper basis
+is 2 % too stiff at n = 10, and its platform frequencies drift out of phase.
 """
 
 from __future__ import annotations
@@ -290,7 +299,8 @@ def condensed_scheme(scheme: str = "auto") -> str:
 
     Without the cable modes nothing is stiff (Kelvin-Voigt damping of the platform modes through the
     cables' static stretch is eta omega / 2 = 2e-3 of critical at eta = 1e-4 s), so BDF's Newton
-    iterations buy nothing.
+    iterations buy nothing: measured on paper-swing, eta = 1e-4 s, rtol 1e-7, Adams 3024 steps, 12 ms,
+    tensions within 1.8 N of the converged model; BDF 3741 steps, 14 ms, 4.0 N.
     """
     if scheme not in SCHEMES:
         raise ValueError(f"solver.scheme must be one of {SCHEMES}, got {scheme!r}")
