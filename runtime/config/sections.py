@@ -34,7 +34,7 @@ from .model_section import section_defaults
 METHODS = ("ode", "dae")
 STARTS = ("impulsive", "translate")
 ON_SLACK = ("error", "record")
-SCHEMES = ("auto", "bdf", "adams")
+SCHEMES = ("auto", "bdf", "adams", "adams-newton")
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ class SolverSection:
     on_slack: str = "error"  # "error" | "record"
     max_steps: int = 100000  # per output interval
     max_step: float = 0.0  # s, largest step the integrator may take; 0: no limit
-    scheme: str = "auto"  # CVODES: "bdf" | "adams" | "auto" (adams when eta = 0, else bdf)
+    scheme: str = "auto"  # CVODES: "bdf" | "adams" | "adams-newton" | "auto" (adams when eta = 0, else bdf)
     compiled: bool = True  # evaluate the reduced ODE from compiled C
     baumgarte_w: float = 20.0  # 1/s, DAE: natural frequency of Baumgarte's constraint stabilisation
     baumgarte_zeta: float = 1.0  # DAE: its damping ratio
