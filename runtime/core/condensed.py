@@ -295,16 +295,18 @@ def condensed_problem(model: Model, actuation: ca.Function, c, compiled: bool = 
 
 
 def condensed_scheme(scheme: str = "auto") -> str:
-    """CVODES's scheme for the condensed model: "auto" is Adams, damped or not.
+    """CVODES's scheme for the condensed model: "auto" is Adams with Newton's iterations, damped or not.
 
     Without the cable modes nothing is stiff (Kelvin-Voigt damping of the platform modes through the
-    cables' static stretch is eta omega / 2 = 2e-3 of critical at eta = 1e-4 s), so BDF's Newton
-    iterations buy nothing: measured on paper-swing, eta = 1e-4 s, rtol 1e-7, Adams 3024 steps, 12 ms,
-    tensions within 1.8 N of the converged model; BDF 3741 steps, 14 ms, 4.0 N.
+    cables' static stretch is eta omega / 2 = 2e-3 of critical at eta = 1e-4 s), so Adams' higher orders
+    win over BDF; on 14 states Newton's iterations (the exact Jacobian, a 14 x 14 LU) cost less than
+    fixed-point ones. Measured on paper-swing, rtol 1e-7, atol 1e-12, eta = 1e-4 s: Adams-Newton 2011
+    steps, 7.6 ms; Adams fixed-point 3021 steps, 11.5 ms; BDF 3741 steps, 14 ms; undamped, Adams-Newton
+    8.8 ms, fixed-point 15 ms.
     """
     if scheme not in SCHEMES:
         raise ValueError(f"solver.scheme must be one of {SCHEMES}, got {scheme!r}")
-    return "adams" if scheme == "auto" else scheme
+    return "adams-newton" if scheme == "auto" else scheme
 
 
 def integrate_condensed(
