@@ -29,6 +29,8 @@ from .checks import ScenarioError, check_choice, check_integer, check_keys, chec
 
 BASES = ("paper", "enriched")
 CONSTRAINTS = ("linear", "exact")
+#: "condensed": the cables follow pose and l through their static response (core/condensed.py)
+REDUCTIONS = ("none", "condensed")
 #: joint_radius default; joints are spread evenly on this circle from 45 degrees
 JOINT_RADIUS = 2.07
 #: a sanity bound, far above any rig (the paper's has 4 cables; cable robots 6 to 12) and any generated model
@@ -70,6 +72,7 @@ class ModelSection:
     joint_radius: float = JOINT_RADIUS  # m
     joints: Any = None  # None: evenly on the joint_radius circle
     eta: Any = 0.0  # s, Kelvin-Voigt retardation time
+    reduction: str = "none"  # "none" | "condensed"
 
     @property
     def m(self) -> int:
@@ -133,7 +136,9 @@ def resolve_model(raw: Mapping) -> ModelSection:
         "basis": check_choice("model.basis", cfg["basis"], BASES),
         "constraint": check_choice("model.constraint", cfg["constraint"], CONSTRAINTS),
         "cables": check_integer("model.cables", cfg["cables"], high=MAX_CABLES),
+        "reduction": check_choice("model.reduction", cfg["reduction"], REDUCTIONS),
     }
+    check_reduction(out["reduction"], out["constraint"])
     m = out["cables"]
     for key, (low, open_) in PER_CABLE.items():
         out[key] = _per_cable(f"model.{key}", cfg[key], m, low=low, low_open=open_)
@@ -188,6 +193,20 @@ def _check_taut_equilibrium(joints: list[list[float]]) -> None:
             f"model.joints = {np.round(np.asarray(joints, float), 6).tolist()}: no static equilibrium has every "
             "cable taut, because the platform's centroid (x = y = 0) is not strictly inside the joints' outline "
             "seen from above (for two cables: strictly between them); move the joints around the centroid"
+        )
+
+
+def check_reduction(reduction: str, constraint: str, method: str = "ode") -> None:
+    """The condensed model needs the linear constraints and the ODE path (core/condensed.py)."""
+    if reduction == "condensed" and constraint != "linear":
+        raise ScenarioError(
+            f"model.reduction = 'condensed' needs model.constraint = 'linear', got {constraint!r}: "
+            "only a constant constraint Jacobian gives an affine static response of the cables"
+        )
+    if reduction == "condensed" and method != "ode":
+        raise ScenarioError(
+            f"model.reduction = 'condensed' runs on solver.method = 'ode' only, got {method!r}: "
+            "the condensed model keeps no constraint for a DAE to hold"
         )
 
 
