@@ -20,6 +20,7 @@ from cableswing.analysis import exact_references as exact
 from cableswing.config.checks import ScenarioError
 from cableswing.core import condensed
 from cableswing.core.model import load_model
+from cableswing.core.reduced_ode import n_integrals
 
 T_MOVE = 60.0
 
@@ -107,7 +108,7 @@ def test_static_response_reproduces_the_static_equilibrium():
     model, p = sim.model, sim.setup.p
     fns = condensed.condensed_functions(model, compiled=False)
     c = condensed.condensation_data(model, p)
-    x = np.concatenate([st.q[condensed.pose_indices(model)], np.zeros(8)])
+    x = np.concatenate([st.q[condensed.pose_indices(model)], np.zeros(6 + n_integrals(model.m))])
     z = np.zeros(model.m)
     q, _, _, lam = (np.asarray(r).ravel() for r in fns["condensed_outputs"](x, z, z, z, p, c))
     np.testing.assert_allclose(q, st.q, rtol=0, atol=1e-15)

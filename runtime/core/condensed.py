@@ -52,9 +52,10 @@ import numpy as np
 from ..config.checks import ScenarioError
 from ..config.sections import SCHEMES, SolverSection
 from .compiled import compile_functions
-from .integration_loop import Trajectory, check_slack, output_segments, run_chunks
+from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
 from .model import Model
-from .reduced_ode import WORK_SCALE
+from .reduced_ode import SLACK_SCALE, WORK_SCALE, n_integrals
+from .slack import assess, ode_advance
 
 INPUTS = ("x", "l", "v", "a", "p", "c")
 #: relative size of U1^T K^-1 U1 against |U1|^2 / |K| below which a cable's static response is refused
@@ -177,7 +178,7 @@ class CondensedSymbols:
     def __init__(self, model: Model):
         m, n, nb = model.m, model.n_q, model.n_b
         self.p, self.c = ca.SX.sym("p", len(model.p_names)), ca.SX.sym("c", data_size(model))
-        self.x = ca.SX.sym("x", 14)
+        self.x = ca.SX.sym("x", 12 + n_integrals(m))
         self.l, self.v, self.a = (ca.SX.sym(k, m) for k in ("l", "v", "a"))
         pose, pose_d = self.x[:6], self.x[6:12]
         self.q = self.static_response(model, pose)
@@ -250,7 +251,8 @@ def symbolic_functions(model: Model) -> tuple[list[ca.Function], dict]:
     force = model["actuator_force"](s.q, s.qd, s.l, s.v, s.a, s.p, qdd, lam)
     dissipation = model["dissipation"](s.q, s.qd, s.l, s.v, s.a, s.p)
     power = WORK_SCALE * ca.vertcat(ca.dot(force, s.v), 2 * dissipation)
-    xdot = ca.vertcat(s.x[6:12], acc, power)
+    slack = SLACK_SCALE * ca.fmax(0, -lam) ** 2  # cableswing.core.slack
+    xdot = ca.vertcat(s.x[6:12], acc, power, slack)
     # every generated function called on SX expands with its own sin and cos of the same angles: common
     # subexpression elimination takes the right-hand side from 2621 operations (80 sin and cos) to 2235 (28)
     cse = {"cse": True}
@@ -289,7 +291,7 @@ def condensed_problem(model: Model, actuation: ca.Function, c, compiled: bool = 
     """The CVODES problem with this run's actuation and data c (a constant); parameters (p, t0) as on the ODE path."""
     fns = condensed_functions(model, compiled=compiled)
     tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
-    x, p = ca.MX.sym("x", 14), ca.MX.sym("p", len(model.p_names))
+    x, p = ca.MX.sym("x", 12 + n_integrals(model.m)), ca.MX.sym("p", len(model.p_names))
     l, v, a = actuation(tau + t0)
     return {"t": tau, "x": x, "p": ca.vertcat(p, t0), "ode": fns["condensed_ode"](x, l, v, a, p, ca.DM(c))}
 
@@ -318,19 +320,23 @@ def integrate_condensed(
     c = condensation_data(model, p)
     dae = condensed_problem(model, actuation, c, opts.compiled)
     pose = pose_indices(model)
-    x0 = np.concatenate([np.asarray(q0)[pose], np.asarray(qd0)[pose], np.zeros(2)])
+    x0 = np.concatenate([np.asarray(q0)[pose], np.asarray(qd0)[pose], np.zeros(n_integrals(model.m))])
     # one chunk between break points: every restart costs the multistep method its order, and a run of a few
     # thousand steps needs no progress bar
     grid, segs = output_segments(t_end, opts.dt, breaks, chunk=t_end)
     scheme = condensed_scheme(opts.scheme)
     X, _, wall, steps, stats = run_chunks("cvodes", dae, x0, p, grid, segs, opts, progress, scheme=scheme)
     stats.update(scheme=scheme, reduction="condensed")
-    work = X[:, -2:] / WORK_SCALE
+    work, slack = X[:, 12:14] / WORK_SCALE, X[:, 14:] / SLACK_SCALE
     K = len(grid)
     l, v, a = actuation.map(K)(grid)
-    post = condensed_functions(model, compiled=opts.compiled)["condensed_outputs"].map(K)
+    outputs = condensed_functions(model, compiled=opts.compiled)["condensed_outputs"]
     P, Cm = ca.repmat(ca.DM(p), 1, K), ca.repmat(ca.DM(c), 1, K)
-    q, qd, qdd, lam = (np.asarray(r).T for r in post(X.T, l, v, a, P, Cm))
-    tr = Trajectory(grid, q, qd, qdd, lam, wall, steps, "ode", stats, work)
-    check_slack(tr, opts.on_slack)
+    q, qd, qdd, lam = (np.asarray(r).T for r in outputs.map(K)(X.T, l, v, a, P, Cm))
+    tr = Trajectory(grid, q, qd, qdd, lam, wall, steps, "ode", stats, work, slack)
+
+    def tension(t, x):
+        return np.asarray(outputs(x, *actuation(t), p, c)[3]).ravel()
+
+    assess(tr, opts.on_slack, X, ode_advance(dae, integrator_options(opts, "cvodes", scheme), p, tension, 14))
     return tr

@@ -19,7 +19,7 @@ from ..config.sections import SCHEMES, SolverSection
 from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
 from .model import Model
 from .reduced_ode import SLACK_SCALE, WORK_SCALE, independent, n_integrals, reduced_functions
-from .slack import assess
+from .slack import assess, ode_advance
 
 
 def ode_problem(model: Model, actuation: ca.Function, compiled: bool = True, n_theta: int = 0) -> dict:
@@ -71,17 +71,10 @@ def integrate_ode(
     q, qd, qdd, lam = (np.asarray(r).T for r in outputs.map(K)(X.T, l, v, a, ca.repmat(ca.DM(p), 1, K)))
     work, slack = X[:, 2 * nr : 2 * nr + 2] / WORK_SCALE, X[:, 2 * nr + 2 :] / SLACK_SCALE
     tr = Trajectory(grid, q, qd, qdd, lam, wall, steps, "ode", stats, work, slack)
-    assess(tr, opts.on_slack, X, _advance(dae, opts, scheme, p, actuation, outputs, 2 * nr + 2))
+
+    def tension(t, x):
+        return np.asarray(outputs(x, *actuation(t), p)[3]).ravel()
+
+    options = integrator_options(opts, "cvodes", scheme)
+    assess(tr, opts.on_slack, X, ode_advance(dae, options, p, tension, 2 * nr + 2))
     return tr
-
-
-def _advance(dae: dict, opts: SolverSection, scheme: str, p, actuation: ca.Function, outputs, i_slack: int):
-    """advance(t0, x0, tau) of :mod:`cableswing.core.slack` on the reduced ODE."""
-
-    def advance(t0, x0, tau):
-        F = ca.integrator("slack_probe", "cvodes", dae, 0.0, [tau], integrator_options(opts, "cvodes", scheme))
-        x = np.asarray(F(x0=x0, p=np.concatenate([p, [t0]]))["xf"]).ravel()
-        lam = np.asarray(outputs(x, *actuation(t0 + tau), p)[3]).ravel()
-        return (x[i_slack:] - x0[i_slack:]) / SLACK_SCALE, lam
-
-    return advance

@@ -22,9 +22,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import casadi as ca
 import numpy as np
 
 from .integration_loop import SlackCableError, Trajectory
+from .reduced_ode import SLACK_SCALE
 
 #: bisection steps on the first slack interval: 2^-40 of an output step, far below any integrator tolerance
 BISECTIONS = 40
@@ -97,3 +99,16 @@ def assess(tr: Trajectory, on_slack: str, states: np.ndarray, advance: Advance) 
             "between samples was lower): the taut-cable model no longer holds. Reduce the excitation, or set "
             "solver.on_slack = 'record' to record and continue"
         )
+
+
+def ode_advance(
+    dae: dict, options: dict, p, tension: Callable[[float, np.ndarray], np.ndarray], i_slack: int
+) -> Advance:
+    """advance(t0, x0, tau) for an ODE whose states from ``i_slack`` on are the scaled slack integrals."""
+
+    def advance(t0, x0, tau):
+        F = ca.integrator("slack_probe", "cvodes", dae, 0.0, [tau], options)
+        x = np.asarray(F(x0=x0, p=np.concatenate([p, [t0]]))["xf"]).ravel()
+        return (x[i_slack:] - x0[i_slack:]) / SLACK_SCALE, tension(t0 + tau, x)
+
+    return advance
