@@ -109,7 +109,17 @@ def static_equilibrium(
         # least squares: directions without stiffness (a platform on two ropes turning about the
         # line through its joints; x, y, gamma of the exact variant before the cables carry load)
         # get no step, so they stay where q0 put them
-        step = scaled_lstsq(J[np.ix_(free, free)], -r[free])
+        if not (np.all(np.isfinite(J)) and np.all(np.isfinite(r))):
+            raise StaticsError(
+                f"static equilibrium: the equations are not finite at Newton iteration {it}; " + _scale_hint(model, p)
+            )
+        try:
+            step = scaled_lstsq(J[np.ix_(free, free)], -r[free])
+        except np.linalg.LinAlgError:
+            raise StaticsError(
+                f"static equilibrium: Newton's linear system could not be solved at iteration {it}; "
+                + _scale_hint(model, p)
+            ) from None
         z[free] += step
         scale[free] = np.maximum(np.abs(z[free]), 1e-3)
         if np.max(np.abs(step) / scale[free]) < tol:
@@ -118,6 +128,17 @@ def static_equilibrium(
     raise StaticsError(
         f"static equilibrium not found in {max_iter} Newton iterations "
         f"(last relative step {np.max(np.abs(step) / scale[free]):.2e}); " + _hint(model, p)
+    )
+
+
+def _scale_hint(model: Model, p) -> str:
+    joints = np.array([[p[model.parameter_index(f"joint_{ax}", i)] for ax in "xyz"] for i in range(1, model.m + 1)])
+    big = [e["name"] for e, v in zip(model.parameters, p) if abs(v) > 1e100 or 0 < abs(v) < 1e-100]
+    if big:
+        return f"parameters far out of any physical range: {', '.join(big[:6])}"
+    return (
+        f"the joints are {float(np.abs(joints).max()):.3g} m from the centroid at most; a platform held at "
+        "(nearly) one point has no stiffness against tilting: spread the joints (model.joint_radius, model.joints)"
     )
 
 
