@@ -22,6 +22,7 @@ import json
 import logging
 import os
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -119,8 +120,10 @@ def cmd_crosscheck(args) -> int:
 def cmd_modes(args) -> int:
     # nothing is integrated; the DAE path accepts both constraint variants, so `--set constraint=exact`
     # needs no `--set solver=dae` here
-    res = Simulation(_scenario(args, solver="dae")).modes()
-    files = [plot_modes(res, Path(args.out) / "modes.png", count=min(args.count, 8))] if args.out else []
+    sim = Simulation(_scenario(args, solver="dae"))
+    with _folder(args.out) as tmp:
+        res = sim.modes()
+        files = [plot_modes(res, tmp / "modes.png", count=min(args.count, 8)).name] if args.out else []
     if args.json:
         print(json.dumps(modes_to_dict(res, args.count), indent=1))
         return 0
@@ -130,8 +133,19 @@ def cmd_modes(args) -> int:
     for k in range(min(args.count, len(res.frequencies_hz))):
         print(f"{k + 1:5d} {res.frequencies_hz[k]:16.6f}  {res.labels[k]:14s} {res.platform_fraction[k]:6.3f}")
     for f in files:
-        print(f"wrote {f}")
+        print(f"wrote {Path(args.out) / f}")
     return 0
+
+
+@contextmanager
+def _folder(out: str | Path | None):
+    """The results folder of a command (checked and locked before the work, swapped in whole after it);
+    None: nothing is written."""
+    if out is None:
+        yield None
+        return
+    with result_folder(Path(out)) as tmp:
+        yield tmp
 
 
 def _floats(option: str, text: str) -> list[float]:
@@ -150,45 +164,45 @@ def _ints(option: str, text: str) -> list[int]:
 
 def cmd_amplitude_study(args) -> int:
     sc = _scenario(args)
-    rows = amplitude_study(sc, _floats("--amplitudes", args.amplitudes), progress=None if args.json else print)
+    amplitudes = _floats("--amplitudes", args.amplitudes)
     out = Path(args.out or f"results/{sc.name}-amplitude")
-    png = plot_amplitude_study(rows, out / "amplitude_study.png")
-    measures = rows[0].get("relative_difference", {}) if rows else {}
-    res = {
-        "rows": rows,
-        "first_amplitude_over_1_percent": {k: first_departure(rows, k) for k in measures},
-        "overrides": args.set or [],
-    }
-    (out / "amplitude_study.json").write_text(to_json(res))
+    with _folder(out) as tmp:
+        rows = amplitude_study(sc, amplitudes, progress=None if args.json else print)
+        png = plot_amplitude_study(rows, tmp / "amplitude_study.png")
+        measures = rows[0].get("relative_difference", {}) if rows else {}
+        res = {
+            "rows": rows,
+            "first_amplitude_over_1_percent": {k: first_departure(rows, k) for k in measures},
+            "overrides": args.set or [],
+        }
+        (tmp / "amplitude_study.json").write_text(to_json(res))
     if args.json:
         print(to_json(res))
     else:
         for k, v in res["first_amplitude_over_1_percent"].items():
             print(f"{k}: first over 1 % at amplitude {v if v is not None else 'none in the sweep'} m")
-        print(f"wrote {png}, {out / 'amplitude_study.json'}")
+        print(f"wrote {out / png.name}, {out / 'amplitude_study.json'}")
     return 0
 
 
 def cmd_converge(args) -> int:
     sc = _scenario(args)
-    study = convergence_study(
-        sc,
-        _ints("--modes", args.modes),
-        args.basis.split(","),
-        simulate_runs=not args.no_simulate,
-        progress=None if args.json else print,
-    )
+    ns, bases = _ints("--modes", args.modes), args.basis.split(",")
     out = Path(args.out or f"results/{sc.name}-converge")
-    files = [plot_convergence_errors(study, out / "convergence_errors.png")]
-    if not args.no_simulate:
-        files.append(plot_convergence_histories(study, out / "convergence_histories.png"))
-    study["overrides"] = args.set or []
-    (out / "convergence.json").write_text(to_json(study))
+    with _folder(out) as tmp:
+        study = convergence_study(
+            sc, ns, bases, simulate_runs=not args.no_simulate, progress=None if args.json else print
+        )
+        files = [plot_convergence_errors(study, tmp / "convergence_errors.png")]
+        if not args.no_simulate:
+            files.append(plot_convergence_histories(study, tmp / "convergence_histories.png"))
+        study["overrides"] = args.set or []
+        (tmp / "convergence.json").write_text(to_json(study))
     if args.json:
         print(to_json(study))
     else:
-        for f in (*files, out / "convergence.json"):
-            print(f"wrote {f}")
+        for f in (*files, tmp / "convergence.json"):
+            print(f"wrote {out / f.name}")
     return 0
 
 
@@ -243,9 +257,14 @@ def cmd_sensitivity(args) -> int:
     sc = _scenario(args)
     names = [x.strip() for x in args.params.split(",") if x.strip()]
     outputs = [x.strip() for x in args.outputs.split(",") if x.strip()]
-    res = Simulation(sc).sensitivities(names, outputs, mode=args.mode, history=args.history)
     out = Path(args.out or f"{sc.output.dir}-sensitivity")
-    files = [write_netcdf(res.to_dataset(), out / "sensitivity.nc"), plot_elasticities(res, out / "elasticities.png")]
+    with _folder(out) as tmp:
+        res = Simulation(sc).sensitivities(names, outputs, mode=args.mode, history=args.history)
+        files = [
+            write_netcdf(res.to_dataset(), tmp / "sensitivity.nc"),
+            plot_elasticities(res, tmp / "elasticities.png"),
+        ]
+    files = [out / f.name for f in files]
     if args.json:
         print(
             json.dumps(

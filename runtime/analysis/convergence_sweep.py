@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config.scenario import Scenario
-from ..core.model import load_model
+from ..core.model import load_model, require_models
 from . import exact_references as exact
 from .modes import modal_analysis
 from .sweep_runs import measures, relative_differences, run_one
@@ -90,6 +90,7 @@ def convergence_study(sc: Scenario, ns, bases, simulate_runs=True, progress=prin
     of the largest n of the enriched basis (or of the only basis), which the
     frequency errors show to be the most accurate.
     """
+    require_models([(n, b, sc.model.constraint, sc.model.sheaves) for b in bases for n in ns])
     points, runs = [], {}
     for basis in bases:
         for n in ns:

@@ -50,6 +50,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import signal
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass
@@ -65,6 +66,7 @@ from ..config.scenario import Scenario
 from ..core.model import Model, load_model
 from ..core.pipeline import simulate
 from ..io.analysis_figures import plot_study_indices
+from ..io.result_folder import check_writable, writer_lock
 from ..io.results import write_netcdf
 from .outputs import evaluate_outputs, expand_outputs, output_unit
 
@@ -219,18 +221,31 @@ def _serial(evaluate, X, batches) -> Iterator[list]:
         yield _evaluate_batch(evaluate, b, X[b])
 
 
+def _ignore_interrupts() -> None:
+    # Ctrl-C reaches every process of the terminal's group; the workers leave it to the parent, which stops
+    # them (terminate) and keeps what finished: with the workers raising too, an interrupted study hung once
+    # in about 12 tries and warned of leaked semaphores
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _evaluate_task(task) -> list[tuple]:
+    evaluate, rows, X = task
+    return _evaluate_batch(evaluate, rows, X)
+
+
 def _pool(evaluate, X, batches, workers: int) -> Iterator[list]:
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
 
     # spawn: fresh workers, as Dask's, not forks of a parent holding CasADi objects and threads
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
-        futures = [ex.submit(_evaluate_batch, evaluate, b, X[b]) for b in batches]
-        try:
-            for f in as_completed(futures):
-                yield f.result()
-        finally:
-            ex.shutdown(wait=True, cancel_futures=True)
+    pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_interrupts)
+    try:
+        yield from pool.imap_unordered(_evaluate_task, [(evaluate, b, X[b]) for b in batches])
+        pool.close()
+    except BaseException:  # an interrupt, a failure, or the consumer stopping early (GeneratorExit)
+        pool.terminate()
+        raise
+    finally:
+        pool.join()
 
 
 def _dask(evaluate, X, batches, workers: int, scheduler: str) -> Iterator[list]:
@@ -240,7 +255,8 @@ def _dask(evaluate, X, batches, workers: int, scheduler: str) -> Iterator[list]:
     if scheduler == "local":
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     try:
-        with Client(cluster or scheduler) as client:
+        client = _connect(Client, cluster or scheduler)
+        with client:
             fn = client.scatter(evaluate, broadcast=True)
             futures = [client.submit(_evaluate_batch, fn, b, X[b], pure=False) for b in batches]
             try:
@@ -253,16 +269,36 @@ def _dask(evaluate, X, batches, workers: int, scheduler: str) -> Iterator[list]:
             cluster.close()
 
 
-def evaluate_rows(evaluate, X, rows, workers: int, scheduler: str | None) -> Iterator[list]:
-    """Batches of (row, y, status, reason, wall_s) for the ``rows`` of ``X``: serially, on a process pool or Dask."""
+#: s to wait for a Dask scheduler: one that answers does so in well under a second on a network
+CONNECT_TIMEOUT_S = 10
+
+
+def _connect(Client, address):
+    try:
+        return Client(address, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError) as exc:
+        raise StudyError(
+            f"scheduler = {address!r}: no Dask scheduler answered within {CONNECT_TIMEOUT_S} s "
+            f"({type(exc).__name__}); start one there (`dask scheduler`), or use workers without "
+            "--scheduler"
+        ) from None
+
+
+def check_backend(workers: int, scheduler: str | None) -> None:
+    """Refuse a worker count or a scheduler address that cannot work, before anything runs or is written."""
     if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
         raise StudyError(f"workers = {workers!r}: expected an integer >= 1")
+    if scheduler is not None and scheduler != "local" and "://" not in str(scheduler):
+        raise StudyError(
+            f"scheduler = {scheduler!r}: expected a Dask scheduler address such as "
+            "tcp://host:8786, or 'local' for a local Dask cluster of `workers` processes"
+        )
+
+
+def evaluate_rows(evaluate, X, rows, workers: int, scheduler: str | None) -> Iterator[list]:
+    """Batches of (row, y, status, reason, wall_s) for the ``rows`` of ``X``: serially, on a process pool or Dask."""
+    check_backend(workers, scheduler)
     if scheduler is not None:
-        if scheduler != "local" and "://" not in scheduler:
-            raise StudyError(
-                f"scheduler = {scheduler!r}: expected a Dask scheduler address such as "
-                "tcp://host:8786, or 'local' for a local Dask cluster of `workers` processes"
-            )
         return _dask(evaluate, X, _batches(rows, workers), workers, scheduler)
     if workers == 1:
         return _serial(evaluate, X, [rows[i : i + 1] for i in range(len(rows))])
@@ -430,7 +466,7 @@ def _progress_bar(counts: dict, enabled: bool):
         total=counts["runs"],
         initial=counts["done"],
         unit="run",
-        disable=not enabled,
+        disable=None if enabled else True,  # none in a log (not a terminal)
         mininterval=0.5,
         bar_format="{l_bar}{bar}| {n}/{total} runs{postfix} [{elapsed}<{remaining}, {rate_fmt}]",
     )
@@ -492,11 +528,34 @@ def run_definition(
         ``X`` (run, parameter), ``Y`` (run, output), ``status``, ``reason``,
         ``wall_s`` (run), the ranges, and the indices (output, parameter).
     """
+    check_backend(workers, scheduler)
+    folder = Path(out) if out is not None else None
+    if folder is None:
+        return _run(
+            d, evaluate, None, workers, scheduler, progress, resume, checkpoint_s, callback, max_failed_fraction
+        )
+    check_writable(folder)
+    with writer_lock(folder):  # a second study into the same folder is refused while this one runs
+        return _run(
+            d,
+            evaluate,
+            folder / RESULT_FILE,
+            workers,
+            scheduler,
+            progress,
+            resume,
+            checkpoint_s,
+            callback,
+            max_failed_fraction,
+        )
+
+
+def _run(d, evaluate, path, workers, scheduler, progress, resume, checkpoint_s, callback, max_failed_fraction):
     from contextlib import closing
 
-    path = Path(out) / RESULT_FILE if out is not None else None
     ds = _start(d, path, resume)
     rows = np.flatnonzero(ds.status.values == PENDING)
+    done_before = _counts(ds)["done"]  # nothing new to keep: a refused backend leaves no file behind
     t0, last = time.perf_counter(), time.monotonic()
     with _progress_bar(_counts(ds), progress) as bar:
         try:
@@ -512,7 +571,8 @@ def run_definition(
                             _checkpoint(ds, path)
                             last = time.monotonic()
         except BaseException:
-            _checkpoint(ds, path)  # an interruption keeps every finished run
+            if _counts(ds)["done"] > done_before:
+                _checkpoint(ds, path)  # an interruption keeps every finished run
             raise
     wall = time.perf_counter() - t0
     from importlib.metadata import version

@@ -10,8 +10,11 @@ sensitivity graph (CasADi expressions); CVODES and IDAS options come from
 
 from __future__ import annotations
 
+import signal
+import threading
 import time as _time
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -144,6 +147,27 @@ def _call_chunk(F, kind, dae, tout, opts, args, xdot, extra):
     return G(**args), G
 
 
+@contextmanager
+def ctrl_c():
+    """Note a Ctrl-C while CasADi runs (it turns one into a solver failure); yields ``pressed() -> bool``."""
+    seen = []
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: False  # signals reach the main thread only
+        return
+    previous = signal.getsignal(signal.SIGINT)
+
+    def note(signum, frame):
+        seen.append(signum)
+        if callable(previous):
+            previous(signum, frame)
+
+    signal.signal(signal.SIGINT, note)
+    try:
+        yield lambda: bool(seen)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def run_chunks(
     kind: str,
     dae: dict,
@@ -179,9 +203,10 @@ def run_chunks(
             args["z0"], xdot = restart(t0, x)
         tic = _time.perf_counter()
         try:
-            res, used = _call_chunk(F, kind, dae, tout, opts, args, xdot, extra)
+            with ctrl_c() as pressed:
+                res, used = _call_chunk(F, kind, dae, tout, opts, args, xdot, extra)
         except RuntimeError as exc:
-            if "KeyboardInterrupt" in str(exc):  # Ctrl-C inside a callback: CasADi reports it as a solver failure
+            if pressed():  # Ctrl-C inside an evaluation: CasADi reports it as a failed right-hand side
                 raise KeyboardInterrupt from None
             raise SolverError(
                 f"{kind.upper()} failed between t = {t0:g} s and t = {t0 + tout[-1]:g} s: {str(exc).splitlines()[-1]}"

@@ -211,6 +211,25 @@ def load_model_dir(path: Path) -> Model:
     return Model(path, manifest, functions)
 
 
+def require_models(specs) -> None:
+    """Refuse, before any work, a list of (n, basis, constraint, sheaves) of which some are not generated;
+    the message gives the command that generates all of them."""
+    missing = []
+    for n, basis, constraint, sheaves in specs:
+        name = model_name(n, basis, constraint, tuple(sheaves))
+        if not any((folder / name / MANIFEST).exists() for folder in model_dirs()):
+            missing.append((n, basis, constraint, tuple(sheaves)))
+    if missing:
+        names = ", ".join(model_name(*m) for m in missing)
+        ns = ",".join(sorted({str(m[0]) for m in missing}, key=int))
+        bases = ",".join(sorted({m[1] for m in missing}))
+        n0, _, constraint, sheaves = missing[0]
+        cmd = _generate_command(ns, bases, constraint, sheaves) + " --out DIR"
+        raise ModelNotFoundError(
+            f"models {names} are not generated: run `{cmd}` and list DIR in CABLESWING_MODEL_PATH (nothing was run)"
+        )
+
+
 def load_model(
     n: int = 10,
     basis: str = "paper",

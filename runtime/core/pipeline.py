@@ -88,13 +88,18 @@ def start(s: Setup) -> tuple[StaticState, np.ndarray]:
 @contextmanager
 def _progress_bar(t_end: float, enabled: bool):
     """A bar of simulated time on a terminal (none in a log: disable=None), with log lines printed above it."""
+    if not enabled:
+        # no tqdm at all: even a disabled one makes a multiprocessing lock, which a study worker stopped by
+        # Ctrl-C leaves behind ("leaked semaphore objects" at exit)
+        yield None
+        return
     from tqdm import tqdm
     from tqdm.contrib.logging import logging_redirect_tqdm
 
     bar = tqdm(
         total=t_end,
         unit="s sim",
-        disable=None if enabled else True,
+        disable=None,
         leave=False,
         mininterval=0.5,
         bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]",

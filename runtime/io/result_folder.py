@@ -53,7 +53,8 @@ def check_writable(folder: Path) -> None:
 
 
 @contextmanager
-def _lock(folder: Path) -> Iterator[None]:
+def writer_lock(folder: Path) -> Iterator[None]:
+    """Hold the folder's writer lock for the block (refused while another process holds it)."""
     path = folder.parent / f".{folder.name}.lock"
     with open(path, "a+") as fh:
         try:
@@ -77,7 +78,7 @@ def result_folder(folder: str | Path) -> Iterator[Path]:
     """A temporary folder that replaces ``folder`` when the block succeeds; one writer at a time."""
     folder = Path(folder)
     check_writable(folder)
-    with _lock(folder):
+    with writer_lock(folder):
         tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
         try:
             yield tmp

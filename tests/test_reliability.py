@@ -1,0 +1,143 @@
+"""Faults a user meets: two writers, a bad --out, Ctrl-C at each phase, a closed pipe, a refused study.
+
+Every case runs the command line as a user would (a subprocess) and checks what the user sees: the exit
+status, an error that names the cause and no traceback, and a results folder that holds one whole run or
+nothing.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import xarray as xr
+
+CLI = [sys.executable, "-m", "cableswing.cli"]
+SHORT = ["--case", "paper-swing", "--set", "n=2", "--set", "t_end=0.5", "--set", "eta=1e-4"]
+#: undamped n = 10 over 20 s: about 15 s of integration, long enough to be interrupted in it
+LONG = ["--case", "paper-swing", "--set", "t_end=20"]
+
+
+def run(*args, **kw):
+    return subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=600, **kw)
+
+
+def no_traceback(out):
+    assert "Traceback" not in out.stderr, out.stderr[-2000:]
+
+
+def _wait_for(path: Path, text: str, proc, limit: float = 120.0) -> None:
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < limit and proc.poll() is None:
+        if path.exists() and text in path.read_text(errors="replace"):
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"{path} never held {text!r}")
+
+
+def test_a_second_writer_is_refused_and_the_first_result_is_whole(tmp_path):
+    out = tmp_path / "run"
+    first = subprocess.Popen(
+        [*CLI, "simulate", *LONG, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        _wait_for(tmp_path / ".run.lock", "pid", first)
+        second = run("simulate", *SHORT, "--out", str(out))
+        assert second.returncode == 2 and "being written by another cableswing run" in second.stderr
+        no_traceback(second)
+    finally:
+        first.send_signal(signal.SIGINT)
+        first.wait(timeout=120)
+    assert first.returncode == 130 and not out.exists()  # interrupted: nothing half-written
+
+
+def test_a_rerun_replaces_the_folder_whole(tmp_path):
+    out = tmp_path / "run"
+    assert run("simulate", *SHORT, "--out", str(out)).returncode == 0
+    assert (out / "tensions.png").exists()
+    assert run("simulate", *SHORT, "--no-plots", "--out", str(out)).returncode == 0
+    assert sorted(p.name for p in out.iterdir()) == ["result.nc"]  # no stale plots beside the new result
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".run.") and p.is_dir()]
+
+
+def test_result_files_follow_the_umask(tmp_path):
+    out = tmp_path / "run"
+    assert run("simulate", *SHORT, "--no-plots", "--out", str(out), preexec_fn=lambda: os.umask(0o022)).returncode == 0
+    assert (out / "result.nc").stat().st_mode & 0o777 == 0o644
+
+
+@pytest.mark.parametrize("target", ["file", "under-a-file"])
+def test_an_unusable_out_is_refused_before_the_work(tmp_path, target):
+    blocker = tmp_path / "blocker"
+    blocker.write_text("x")
+    out = blocker if target == "file" else blocker / "run"
+    t0 = time.monotonic()
+    res = run("simulate", *LONG, "--out", str(out))
+    assert res.returncode == 2 and "output folder" in res.stderr and str(blocker) in res.stderr
+    assert time.monotonic() - t0 < 15  # refused before the 15 s integration
+    no_traceback(res)
+
+
+@pytest.mark.parametrize("delay", [1.0, 5.0])
+def test_ctrl_c_is_an_interruption_at_any_phase(tmp_path, delay):
+    """1 s in: setup or compiling; 5 s in: integrating. The earlier result stays as it was."""
+    out = tmp_path / "run"
+    assert run("simulate", *SHORT, "--no-plots", "--out", str(out)).returncode == 0
+    before = (out / "result.nc").read_bytes()
+    proc = subprocess.Popen(
+        [*CLI, "simulate", *LONG, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    time.sleep(delay)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err[-2000:]
+    assert "interrupted" in err and "Traceback" not in err and "CVODES failed" not in err
+    assert (out / "result.nc").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".run.lock", "run"]
+
+
+def test_a_closed_pipe_is_no_error():
+    res = subprocess.run(
+        f"{sys.executable} -m cableswing.cli statics --case paper-swing --json | head -1",
+        shell=True,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.stdout.strip() == "{" and res.stderr == ""
+
+
+def test_an_interrupted_pool_study_stops_cleanly_every_time(tmp_path):
+    for k in range(3):
+        out = tmp_path / f"s{k}"
+        proc = subprocess.Popen(
+            [*CLI, "study", *SHORT, "--ranges", "paper-swing", "--samples", "512", "--workers", "2", "--out", str(out)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        time.sleep(8.0)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)  # a hang fails here
+        assert proc.returncode == 130, err[-2000:]
+        assert "leaked" not in err and "Traceback" not in err
+        if (out / "study.nc").exists():
+            assert xr.load_dataset(out / "study.nc").attrs["n_done"] >= 0
+
+
+@pytest.mark.parametrize(
+    "option, words", [(["--workers", "0"], "workers = 0"), (["--scheduler", "tcp://127.0.0.1:1"], "tcp://127.0.0.1:1")]
+)
+def test_a_refused_study_leaves_nothing_behind(tmp_path, option, words):
+    out = tmp_path / "study"
+    res = run("study", *SHORT, "--ranges", "paper-swing", "--samples", "2", *option, "--out", str(out))
+    assert res.returncode == 2 and words in res.stderr
+    no_traceback(res)
+    assert not (out / "study.nc").exists()
+    again = run("study", *SHORT, "--ranges", "paper-swing", "--method", "morris", "--samples", "2", "--out", str(out))
+    assert again.returncode == 0, again.stderr[-2000:]
