@@ -109,33 +109,45 @@ def write_table(path, t, l):
     path.write_text("t,l\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, l)))
 
 
-def test_table_reproduces_cubic_with_derivatives(tmp_path):
+def test_table_matches_scipys_pchip_with_derivatives(tmp_path):
+    """The CasADi expression against scipy's own evaluation of the same interpolant, l, v and a."""
+    from scipy.interpolate import PchipInterpolator
+
     grid = np.array([0.0, 0.4, 1.0, 1.3, 2.1, 2.5, 3.2, 4.0])
-    write_table(tmp_path / "prof.csv", grid, cubic(grid))
+    values = cubic(grid)
+    write_table(tmp_path / "prof.csv", grid, values)
     p = profile_from_config({"kind": "table", "file": "prof.csv"}, base_dir=tmp_path)
+    ref = PchipInterpolator(grid, values)
     for t in np.linspace(0.05, 3.95, 23):
-        l, v, a = lva(p, t)
-        assert l == pytest.approx(cubic(t), abs=1e-12)
-        assert v == pytest.approx(0.06 * t**2 - 0.2 * t + 0.05, abs=1e-10)
-        assert a == pytest.approx(0.12 * t - 0.2, abs=1e-9)
+        assert lva(p, t) == pytest.approx([float(ref(t)), float(ref(t, 1)), float(ref(t, 2))], abs=1e-10)
 
 
-def test_table_spline_is_c2_at_knots_and_holds_ends(tmp_path):
+def test_table_cannot_overshoot_and_starts_at_rest(tmp_path):
+    """A near-jump (rows at 1 and 1.001 s) is a steep ramp within the table's values; a flat start is at rest.
+    The C2 spline this replaced overshot at the jump and started this table with v(0) = -0.28 m/s."""
+    write_table(tmp_path / "jump.csv", np.array([0.0, 0.5, 1.0, 1.001, 2.0, 3.0]), np.array([0, 0, 0, 0.1, 0.1, 0.1]))
+    p = profile_from_config({"kind": "table", "file": str(tmp_path / "jump.csv")})
+    samples = np.array([lva(p, t) for t in np.linspace(0.0, 3.0, 3001)])
+    assert samples[:, 0].min() >= 0.0 and samples[:, 0].max() <= 0.1 + 1e-15
+    assert lva(p, 0.0) == [0.0, 0.0, 0.0] and lva(p, 2.5) == [pytest.approx(0.1, abs=1e-15), 0.0, 0.0]
+
+
+def test_table_is_c1_at_rows_and_holds_ends(tmp_path):
     grid = np.array([0.0, 0.5, 0.7, 1.5, 2.0, 3.1])
     write_table(tmp_path / "s.csv", grid, np.sin(grid))
     p = profile_from_config({"kind": "table", "file": str(tmp_path / "s.csv")})
     eps = 1e-9
     for k in grid[1:-1]:
         lo, hi = np.array(lva(p, k - eps)), np.array(lva(p, k + eps))
-        assert np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))
-        assert np.allclose(lo, hi, atol=1e-7)
+        assert np.allclose(lo[:2], hi[:2], atol=1e-7)  # l and v continuous; a may jump (a break point)
+    fd_check(p, np.linspace(0.1, 3.0, 7))
     for t in grid:  # interpolates the data
         assert lva(p, t + 0.0)[0] == pytest.approx(math.sin(t), abs=1e-12)
     assert lva(p, -1.0) == [pytest.approx(math.sin(0.0)), 0.0, 0.0]
     assert lva(p, 9.0) == [pytest.approx(math.sin(3.1)), 0.0, 0.0]
-    # ends (v may jump) and the knots where the third derivative jumps
-    assert p.breakpoints(10.0) == (0.7, 1.5, 3.1)
-    assert p.breakpoints(1.0) == (0.7,)
+    # the ends (v may jump) and every row (the acceleration jumps)
+    assert p.breakpoints(10.0) == (0.5, 0.7, 1.5, 2.0, 3.1)
+    assert p.breakpoints(1.0) == (0.5, 0.7)
     q = profile_from_config({"kind": "table", "file": str(tmp_path / "s.csv"), "knot_breakpoints": False})
     assert q.breakpoints(10.0) == (3.1,)
 

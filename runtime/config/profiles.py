@@ -255,21 +255,21 @@ class SmoothStepProfile(Profile):
 
 @dataclass(frozen=True)
 class TableProfile(Profile):
-    """Tabulated l(t) interpolated by a C2 cubic spline.
+    """Tabulated l(t) interpolated by a monotone cubic (PCHIP), which cannot overshoot.
 
-    Interpolation: ``ca.interpolant(..., "bspline", ...)`` with its default
-    not-a-knot algorithm, i.e. the cubic spline through every table point
-    that is C2 (continuous velocity and acceleration) and whose third
-    derivative is also continuous at the second and second-to-last points;
-    a cubic polynomial is reproduced exactly. Outside [t_first, t_last] the
-    end values are held: l is constant there and v = a = 0, so v and a jump
-    at the table ends unless the table starts/ends at rest (end the table
-    with a few flat rows, or start it at t = 0 and run past its end only if
-    it ends at rest).
+    Interpolation: the piecewise cubic Hermite interpolant of Fritsch and
+    Carlson (scipy's ``PchipInterpolator`` gives the coefficients, a CasADi
+    piecewise expression evaluates them): between two rows l stays within
+    their values, so a near-jump (rows at t = 1 and 1.001) is a steep ramp,
+    not a ringing spline (the C2 spline it replaces overshot there and gave a
+    flat start v(0) = -0.28 m/s). It is C1: velocity continuous, the
+    acceleration jumps at every row. End conditions: PCHIP's one-sided
+    slopes, which are 0 where the table starts or ends flat, so a table
+    that starts at rest starts with v = 0. Outside [t_first, t_last] the end
+    values are held (v = a = 0 there).
 
-    Breakpoints: the table ends (v, a may jump) and, with
-    ``knot_breakpoints`` (default true), every interior point where the
-    spline's third derivative jumps (all but the first two and last two).
+    Breakpoints: the table ends (v may jump) and, with ``knot_breakpoints``
+    (default true), every interior row, where the acceleration jumps.
 
     Parameters
     ----------
@@ -283,9 +283,11 @@ class TableProfile(Profile):
 
     Examples
     --------
-    >>> p = TableProfile(t=(0.0, 1.0, 2.0, 3.0), l=(0.0, 1.0, 8.0, 27.0))
-    >>> round(float(p.function()(1.5)[0]), 12)    # t^3 is reproduced
-    3.375
+    >>> p = TableProfile(t=(0.0, 1.0, 1.001, 3.0), l=(0.0, 0.0, 0.1, 0.1))
+    >>> [round(float(x), 6) for x in p.function()(0.0)]    # starts at rest
+    [0.0, 0.0, 0.0]
+    >>> round(float(p.function()(2.0)[0]), 12)             # no overshoot past the last value
+    0.1
     """
 
     kind: ClassVar[str] = "table"
@@ -302,16 +304,24 @@ class TableProfile(Profile):
             raise ProfileError(f"table {self.file!r}: column t must be strictly increasing")
 
     def position(self, t):
-        tg = [float(x) for x in self.t]
-        spline = ca.interpolant("table", "bspline", [tg], [float(x) for x in self.l])
-        inside = spline(t)
-        # CasADi's B-spline is 0 outside its grid; hold the end values instead
+        from scipy.interpolate import PchipInterpolator
+
+        tg = np.asarray(self.t, float)
+        coef = PchipInterpolator(tg, np.asarray(self.l, float)).c  # (4, rows - 1), in powers of t - t_k
+
+        def by_interval(values):  # piecewise constant in t: interval k starts at tg[k]
+            return ca.pw_const(t, ca.DM(tg[1:-1]), ca.DM(values))
+
+        s = t - by_interval(tg[:-1])
+        inside = ((by_interval(coef[0]) * s + by_interval(coef[1])) * s + by_interval(coef[2])) * s + by_interval(
+            coef[3]
+        )
         return ca.if_else(t < tg[0], self.l[0] + 0.0 * t, ca.if_else(t > tg[-1], self.l[-1] + 0.0 * t, inside))
 
     def breakpoints(self, t_end):
         times = [self.t[0], self.t[-1]]
         if self.knot_breakpoints:
-            times += list(self.t[2:-2])
+            times += list(self.t[1:-1])
         return _inside(times, t_end)
 
     def config(self):
@@ -322,7 +332,7 @@ class TableProfile(Profile):
             "rows": len(self.t),
             "t_first": float(self.t[0]),
             "t_last": float(self.t[-1]),
-            "interpolation": "cubic spline, not-a-knot (casadi bspline); end values held",
+            "interpolation": "monotone piecewise cubic Hermite (PCHIP), C1; end values held",
         }
 
 
