@@ -304,6 +304,11 @@ def local_sensitivities(
         )
     if not parameters:
         raise SensitivityError("no parameters given: name at least one (e.g. E, m_c, amplitude)")
+    if sc.solver.integrator != "cvodes":
+        raise SensitivityError(
+            f"solver.integrator = {sc.solver.integrator!r}: sensitivities run through CVODES "
+            "(its forward and adjoint sweeps); set solver.integrator = 'cvodes'"
+        )
     if sc.solver.method != "ode":
         raise SensitivityError(
             f"solver.method = {sc.solver.method!r}: sensitivities are computed through the reduced "

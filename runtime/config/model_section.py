@@ -196,8 +196,13 @@ def _check_taut_equilibrium(joints: list[list[float]]) -> None:
         )
 
 
-def check_reduction(reduction: str, constraint: str, method: str = "ode") -> None:
-    """The condensed model needs the linear constraints and the ODE path (core/condensed.py)."""
+def check_reduction(reduction: str, constraint: str, method: str = "ode", integrator: str = "cvodes") -> None:
+    """The condensed model needs the linear constraints and the ODE path on CVODES (core/condensed.py)."""
+    if reduction == "condensed" and integrator != "cvodes":
+        raise ScenarioError(
+            f"model.reduction = 'condensed' with solver.integrator = {integrator!r}: not implemented (the "
+            "condensed model runs on CVODES, in milliseconds); set solver.integrator = 'cvodes'"
+        )
     if reduction == "condensed" and constraint != "linear":
         raise ScenarioError(
             f"model.reduction = 'condensed' needs model.constraint = 'linear', got {constraint!r}: "

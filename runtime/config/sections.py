@@ -36,6 +36,7 @@ METHODS = ("ode", "dae")
 STARTS = ("impulsive", "translate")
 ON_SLACK = ("error", "record")
 SCHEMES = ("auto", "bdf", "adams", "adams-newton")
+INTEGRATORS = ("cvodes", "radau")
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,7 @@ class SolverSection:
     max_steps: int = 100000  # per output interval
     max_step: float = 0.0  # s, largest step the integrator may take; 0: no limit
     scheme: str = "auto"  # CVODES: "bdf" | "adams" | "adams-newton" | "auto" (adams when eta = 0, else bdf)
+    integrator: str = "cvodes"  # ODE path: "cvodes" | "radau" (Radau IIA, order 5, compiled C: core/radau.py)
     compiled: bool = True  # evaluate the reduced ODE from compiled C
     baumgarte_w: float = 20.0  # 1/s, DAE: natural frequency of Baumgarte's constraint stabilisation
     baumgarte_zeta: float = 1.0  # DAE: its damping ratio
@@ -82,12 +84,19 @@ def resolve_solver(raw: Mapping, t_end: float, constraint: str) -> SolverSection
         max_steps=check_integer("solver.max_steps", cfg["max_steps"]),
         max_step=check_number("solver.max_step", cfg["max_step"], low=0.0),
         scheme=check_choice("solver.scheme", cfg["scheme"], SCHEMES),
+        integrator=check_choice("solver.integrator", cfg["integrator"], INTEGRATORS),
         compiled=check_boolean("solver.compiled", cfg["compiled"]),
         baumgarte_w=check_number("solver.baumgarte_w", cfg["baumgarte_w"], low=0.0, low_open=True),
         baumgarte_zeta=check_number("solver.baumgarte_zeta", cfg["baumgarte_zeta"], low=0.0, low_open=True),
         max_samples=check_integer("solver.max_samples", cfg["max_samples"]),
     )
     _check_samples(out, t_end)
+    if out.integrator == "radau" and out.method != "ode":
+        raise ScenarioError(
+            f"solver.integrator = 'radau' with solver.method = {out.method!r}: Radau integrates the reduced ODE "
+            "only (the DAE path, kept to cross-check it, runs IDAS); set solver.method = 'ode' or "
+            "solver.integrator = 'cvodes'"
+        )
     if out.method == "ode" and constraint == "exact":
         raise ScenarioError(
             "solver.method = 'ode' needs model.constraint = 'linear': the exact constraint has no "

@@ -169,13 +169,20 @@ def file_sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def _cached(lib: Path) -> bool:
-    """The library is there and matches the digest written after it was built (a truncated or damaged file,
+def digest_ok(path: Path) -> bool:
+    """The file is there and matches the digest written after it was built (a truncated or damaged library,
     loaded, would crash the process with a bus error rather than raise)."""
     try:
-        return _digest_file(lib).read_text().strip() == file_sha256(lib)
+        return _digest_file(path).read_text().strip() == file_sha256(path)
     except OSError:
         return False
+
+
+def write_digest(path: Path) -> None:
+    """Write ``path``'s digest beside it, atomically; call once the file itself is in place."""
+    digest = file_sha256(path)
+    with atomic_path(_digest_file(path)) as tmp:
+        tmp.write_text(digest)
 
 
 def compile_functions(name: str, functions: list[ca.Function], jacobians: dict | None = None) -> dict[str, ca.Function]:
@@ -191,7 +198,7 @@ def compile_functions(name: str, functions: list[ca.Function], jacobians: dict |
     src = _source(name, functions, jacobians or {})
     key = hashlib.sha256("\0".join([src, cc[1], " ".join(FLAGS), ca.__version__]).encode()).hexdigest()
     lib = cache_dir() / f"{name}-{key[:20]}.so"
-    if not _cached(lib):
+    if not digest_ok(lib):
         log.info("compiling %s (%d kB of C) into %s", name, len(src) // 1000, lib.parent)
         _build(src, lib, cc[0])
     return {f.name(): ca.external(f.name(), str(lib)) for f in functions}

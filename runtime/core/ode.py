@@ -16,6 +16,7 @@ import numpy as np
 
 from ..config.checks import ScenarioError
 from ..config.sections import SCHEMES, SolverSection
+from . import radau
 from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
 from .model import Model
 from .reduced_ode import SLACK_SCALE, WORK_SCALE, independent, n_integrals, reduced_functions
@@ -62,8 +63,12 @@ def integrate_ode(
     x0 = np.concatenate([np.asarray(q0)[ind], np.asarray(qd0)[ind], np.zeros(n_integrals(model.m))])
     grid, segs = output_segments(t_end, opts.dt, breaks)
     scheme = ode_scheme(model, p, opts.scheme)
-    X, _, wall, steps, stats = run_chunks("cvodes", dae, x0, p, grid, segs, opts, progress, scheme=scheme)
-    stats["scheme"] = scheme
+    if opts.integrator == "radau":
+        X, _, wall, steps, stats = radau.run_segments(model, actuation, x0, p, grid, segs, opts, progress)
+        stats["scheme"] = "radau5"
+    else:
+        X, _, wall, steps, stats = run_chunks("cvodes", dae, x0, p, grid, segs, opts, progress, scheme=scheme)
+        stats["scheme"] = scheme
     nr = len(ind)
     K = len(grid)
     l, v, a = actuation.map(K)(grid)
@@ -75,6 +80,6 @@ def integrate_ode(
     def tension(t, x):
         return np.asarray(outputs(x, *actuation(t), p)[3]).ravel()
 
-    options = integrator_options(opts, "cvodes", scheme)
+    options = integrator_options(opts, "cvodes", scheme)  # the first slack time is bisected on CVODES either way
     assess(tr, opts.on_slack, X, ode_advance(dae, options, p, tension, 2 * nr + 2))
     return tr

@@ -116,7 +116,7 @@ def run(s: Setup, st: StaticState, qd0: np.ndarray, progress: bool = False) -> T
         sc.name,
         s.model.name,
         opts.method.upper(),
-        "CVODES" if opts.method == "ode" else "IDAS",
+        opts.integrator.upper() if opts.method == "ode" else "IDAS",
         sc.t_end,
         opts.rtol,
     )

@@ -1,0 +1,360 @@
+"""The reduced ODE integrated by Radau IIA (order 5, L-stable) in compiled C: runtime/core/radau5.c.
+
+The integrator follows Hairer & Wanner's RADAU5: simplified Newton with the
+Jacobian kept while Newton converges fast and the factorisations kept while
+h changes little, the embedded error estimate filtered by (u1/h I - J)^-1,
+the predictive (Gustafsson) step-size controller, dense output from the
+collocation polynomial. It is written for x = (q, qd, w), q' = qd,
+qd' = g(t, q, qd), w' = P(t, q, qd): the stage systems condense to size n_q
+(see radau5.c), so paper n = 10 factorises 42 x 42 matrices rather than
+86 x 86.
+
+The library holds three parts, each CasADi-generated or hand-written C,
+each compiled once into an object file cached by a hash of its source, the
+compiler, the flags and the CasADi version (as runtime/compiled.py does), and
+linked into one shared library: the model's reduced ODE and its Jacobian,
+functions of (x, l, v, a, p) (0.7 MB of C for n = 10, compiled once per
+model); the actuation profile t -> (l, v, a) (a few lines, once per profile);
+radau5.c. One C call integrates a whole segment over its output grid, with no
+Python in between.
+
+Tolerances are mapped as RADAU5 maps them (rtol' = 0.1 rtol^(2/3),
+atol' = rtol' atol / rtol): its error estimate is of order 3 against an order
+5 solution, and with the mapping the global error comes out close to rtol.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import subprocess
+import tempfile
+import time as _time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ..config.checks import ScenarioError
+from .compiled import CompileError, cache_dir, compiler, digest_ok, write_digest
+from .integration_loop import SolverError
+from .model import Model
+from .reduced_ode import independent, reduced_functions
+
+C_SOURCE = Path(__file__).with_name("radau5.c")
+#: the generated functions at CasADi's -O1 (compile time, see compiled.FLAGS); the integrator at -O3, which
+#: vectorises the LU's row updates: one real and one complex factorisation at nq = 42 take 27 us, 54 us at -O2
+#: (-march=native: 20 us, but the cache may be shared between machines)
+GEN_FLAGS = ("-O1", "-fPIC")
+RADAU_FLAGS = ("-O3", "-fPIC")
+#: RADAU5's defaults: at most NIT Newton iterations; keep J after a step whose Newton contraction was below THET.
+#: Measured on paper-swing (n = 10, eta = 1e-4 s), THET 0.1 (Hairer & Wanner's advice for costly Jacobians, and
+#: one costs 13 right-hand sides here) or NIT 10 change neither the steps (1776 .. 1786) nor the time.
+NIT = 7
+THET = 0.001
+#: w (the work integrals) is in the Newton iteration (exactly, by the triangular block: no larger LU) and in the
+#: error test, as in CVODES; WORK_SCALE already takes it out of step-size control: without it in the test,
+#: 1777 steps, with it 1786 (paper-swing n = 10, eta = 1e-4 s)
+FAILURES = {
+    1: "too many steps (solver.max_steps = {max_steps} within one output interval)",
+    2: "step size too small (h = {h:.3g} s): the error test or Newton's iteration keeps failing",
+    3: "the Newton matrix was singular five times",
+    4: "the right-hand side or its Jacobian is not finite (NaN or inf)",
+    5: "bad input (no output times, or out of memory)",
+}
+STATS = ("steps", "accepted", "rejected", "jacobians", "lu", "rhs", "newton_iters", "solves", "newton_failures")
+
+
+class RadauError(SolverError):
+    """The Radau integrator failed; ``t`` is where, ``reason`` why."""
+
+    def __init__(self, t: float, reason: str):
+        super().__init__(f"Radau IIA failed at t = {t:.9g} s: {reason}")
+        self.t, self.reason = t, reason
+
+
+def coefficients() -> np.ndarray:
+    """Radau IIA's constants for radau5.c: T, T^-1, the eigenvalues of A^-1 (u1, alpha +- i beta), c1, c2, dd.
+
+    A^-1 = T diag(u1, [[alpha, -beta], [beta, alpha]]) T^-1, with T's first column of unit length and the complex
+    eigenvector scaled to end in 1 (RADAU5's normalisation). dd gives the error estimate's combination of the
+    stages (Hairer & Wanner IV.8, (8.19)-(8.20)).
+    """
+    s6 = np.sqrt(6.0)
+    c = np.array([(4 - s6) / 10, (4 + s6) / 10, 1.0])
+    # A from the collocation conditions sum_j a_ij c_j^(k-1) = c_i^k / k
+    V = np.vander(c, 3, increasing=True)
+    A = (c[:, None] ** np.arange(1, 4) / np.arange(1, 4)) @ np.linalg.inv(V)
+    lam, vec = np.linalg.eig(np.linalg.inv(A))
+    real = int(np.argmin(np.abs(lam.imag)))
+    cplx = int(np.argmax(lam.imag))
+    vr = np.real(vec[:, real])
+    vr = vr / np.linalg.norm(vr) * np.sign(vr[-1])
+    vc = vec[:, cplx] / vec[-1, cplx]
+    T = np.column_stack([vr, vc.real, -vc.imag])
+    TI = np.linalg.inv(T)
+    dd = np.array([-13 - 7 * s6, -13 + 7 * s6, -1.0]) / 3
+    return np.concatenate([T.ravel(), TI.ravel(), [lam[real].real, lam[cplx].real, lam[cplx].imag], c[:2], dd])
+
+
+def radau_tolerances(rtol: float, atol: float) -> tuple[float, float]:
+    """RADAU5's internal tolerances for the user's (rtol, atol)."""
+    r = 0.1 * rtol ** (2.0 / 3.0)
+    return r, r * atol / rtol
+
+
+def model_functions(model: Model) -> tuple[ca.Function, ca.Function]:
+    """(x, l, v, a, p) -> xdot and (x, l, v, a, p) -> dxdot/dx of the reduced ODE (CasADi, not compiled)."""
+    fns = reduced_functions(model, compiled=False)
+    ode, jx = fns["reduced_ode"], fns["reduced_ode_jac_x"]
+    X = ode.mx_in()
+    return ode, ca.Function("reduced_ode_jac", X, [jx(*X, ode(*X))])
+
+
+def _generate(unit: str, functions: dict[str, ca.Function]) -> str:
+    """C of the functions under the names radau5.c calls, inputs and outputs dense; ``unit`` prefixes
+    CasADi's helper symbols, which are global: units linked together need different ones."""
+    cg = ca.CodeGenerator(f"{unit}.c", {"with_header": False})
+    for name, f in functions.items():
+        args = [ca.MX.sym(f"i{k}", *f.size_in(k)) for k in range(f.n_in())]
+        cg.add(ca.Function(name, args, [ca.densify(y) for y in f.call(args)]))
+    return cg.dump()
+
+
+def _cached_object(src: str, flags: tuple, stem: str, cc: tuple, progress=None) -> Path:
+    """src compiled to an object file in the cache, named by a hash of src, the compiler and the flags."""
+    key = hashlib.sha256("\0".join([src, cc[1], " ".join(flags), ca.__version__]).encode()).hexdigest()
+    obj = cache_dir() / f"{stem}-{key[:20]}.o"
+    if not digest_ok(obj):
+        if progress and len(src) > 50000:
+            progress(f"compiling {stem} ({len(src) // 1000} kB of C) into {obj.parent}")
+        _run_cc([cc[0], *flags, "-c", "{src}", "-o", "{out}"], src, obj, cc[0])
+    return obj
+
+
+def _run_cc(cmd: list, src: str | None, out: Path, cc: str) -> None:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=out.parent, prefix=".build-") as tmp:
+        c_file, tmp_out = Path(tmp) / "src.c", Path(tmp) / out.name
+        if src is not None:
+            c_file.write_text(src)
+        res = subprocess.run(
+            [str(c_file) if k == "{src}" else str(tmp_out) if k == "{out}" else k for k in cmd],
+            capture_output=True,
+            text=True,
+        )
+        if res.returncode != 0:
+            raise CompileError(f"{cc} failed building {out.name}:\n{res.stderr[-2000:]}")
+        os.replace(tmp_out, out)  # atomic: another process never sees half a file
+    write_digest(out)  # checked before the file is used again (a damaged library would crash the process)
+
+
+def _load(path: Path) -> ctypes.CDLL:
+    lib = ctypes.CDLL(str(path))
+    dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.c_int
+    lib.radau5_solve.restype = ctypes.c_int
+    lib.radau5_solve.argtypes = [dp, ip, ip, ctypes.c_double, ip, dp, dp, dp, dp, ctypes.POINTER(ctypes.c_longlong), dp]
+    lib.radau5_time.restype = ctypes.c_double  # benchmarks/radau_bench.py
+    lib.radau5_time.argtypes = [ip, dp, ip, ip, ctypes.c_double, dp, dp, ip]
+    lib.radau5_stage_solve.restype = ctypes.c_int  # tests/test_radau.py
+    lib.radau5_stage_solve.argtypes = [dp, ip, ip, ctypes.c_double, dp, dp, ctypes.c_double, dp]
+    return lib
+
+
+def _compiler() -> tuple[str, str]:
+    cc = compiler()
+    if cc is None:
+        raise CompileError(
+            "solver.integrator = 'radau' needs a C compiler (set CC, or install gcc); "
+            "use solver.integrator = 'cvodes' without one"
+        )
+    return cc
+
+
+def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -> Path:
+    """The model's part of the library (radau_ode, radau_jac) as a cached object file: compiled once per
+    model, however many actuation profiles it is linked with (n = 10: 0.7 MB of C, several seconds)."""
+    cc = _compiler()
+    return _cached_object(
+        _generate("radau_model", {"radau_ode": ode, "radau_jac": jac}), GEN_FLAGS, f"{name}_radau_model", cc, progress
+    )
+
+
+def compile_integrator(model_obj: Path, act: ca.Function, n_x: int, n_p: int) -> ctypes.CDLL:
+    """radau5.c, the model's object file and the actuation profile, linked into one library (cached), loaded.
+
+    Parameters
+    ----------
+    model_obj : Path
+        From :func:`model_object`: radau_ode and radau_jac, functions of (x, l, v, a, p). x must be
+        (q, qd, w) with q' = qd and w' independent of w: radau5.c condenses its linear systems on that.
+    act : casadi.Function
+        t -> (l, v, a), the actuation; compiled alone (a few lines of C) and linked.
+    n_x, n_p : int
+        Sizes of x and p.
+
+    Returns
+    -------
+    ctypes.CDLL
+        With ``n_x`` and ``n_p`` as attributes.
+    """
+    cc = _compiler()
+    objs = [
+        model_obj,
+        _cached_object(_generate("radau_actuation", {"radau_act": act}), GEN_FLAGS, "radau_act", cc),
+        _cached_object(C_SOURCE.read_text(), RADAU_FLAGS, "radau5", cc),
+    ]
+    key = hashlib.sha256("\0".join(o.name for o in objs).encode()).hexdigest()
+    path = cache_dir() / f"{model_obj.name.split('-')[0]}-{key[:20]}.so"
+    if not digest_ok(path):
+        _run_cc([cc[0], "-shared", *map(str, objs), "-o", "{out}", "-lm"], None, path, cc[0])
+    lib = _load(path)
+    lib.n_x, lib.n_p = n_x, n_p
+    return lib
+
+
+def library(model: Model, actuation: ca.Function, progress=None) -> ctypes.CDLL:
+    """The compiled integrator for this model and actuation, from the cache or the C compiler."""
+    key = ("radau", actuation.serialize())
+    if key not in model.cache:
+        if ("radau_model",) not in model.cache:
+            ode, jac = model_functions(model)
+            model.cache[("radau_model",)] = model_object(model.name.replace("-", "_"), ode, jac, progress)
+        n_x = int(reduced_functions(model, compiled=False)["reduced_ode"].size1_in(0))
+        model.cache[key] = compile_integrator(model.cache[("radau_model",)], actuation, n_x, len(model.p_names))
+    return model.cache[key]
+
+
+def ptr(a: np.ndarray):
+    return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+
+def check_options(opts) -> None:
+    for key, low in (("rtol", 0.0), ("atol", 0.0)):
+        value = getattr(opts, key)
+        if not (np.isfinite(value) and value > low):
+            raise ScenarioError(f"solver.{key} = {value!r}: the Radau integrator needs a finite number > 0")
+    if not (isinstance(opts.max_steps, (int, np.integer)) and opts.max_steps >= 1):
+        raise ScenarioError(f"solver.max_steps = {opts.max_steps!r}: expected an integer >= 1")
+    if not (np.isfinite(opts.max_step) and opts.max_step >= 0):
+        raise ScenarioError(f"solver.max_step = {opts.max_step!r}: expected a step in s >= 0 (0: no limit)")
+
+
+def option_vector(opts, h0: float = 0.0) -> np.ndarray:
+    """radau5.c's opt[]: internal tolerances, h limits, max_steps, Jacobian reuse, Newton iterations, constants."""
+    rtol, atol = radau_tolerances(opts.rtol, opts.atol)
+    return np.concatenate([[rtol, atol, opts.max_step, h0, opts.max_steps, THET, NIT], coefficients()])
+
+
+def solve_segment(lib: ctypes.CDLL, nq: int, p, t0: float, tout, x0, opts, h0: float = 0.0):
+    """Integrate one segment in one C call, starting afresh (no history) from ``x0`` at ``t0``.
+
+    Parameters
+    ----------
+    lib : ctypes.CDLL
+        From :func:`library` or :func:`compile_integrator`.
+    nq : int
+        Number of positions q in x = (q, qd, w).
+    p : array_like
+        The parameter vector.
+    t0 : float
+        Start time [s].
+    tout : array_like
+        Output times [s], increasing, all after t0; the last is the segment's end.
+    x0 : array_like
+        State at t0.
+    opts : SolverOptions
+        rtol, atol, max_steps (per output interval, as CVODES counts them), max_step [s] (0: none).
+    h0 : float
+        First step to try [s]; 0: RADAU5's 1e-6 s.
+
+    Returns
+    -------
+    X : ndarray, shape (len(tout), len(x0))
+        States at tout.
+    stats : dict
+        steps, accepted, rejected, jacobians, lu (pairs of real and complex factorisations), rhs,
+        newton_iters, solves, newton_failures.
+    h_next : float
+        The step the controller proposes next [s].
+
+    Raises
+    ------
+    RadauError
+        (a SolverError) with the time reached and the reason.
+    """
+    check_options(opts)
+    tout = np.asarray(tout, float)
+    x0 = np.asarray(x0, float)
+    if tout.ndim != 1 or tout.size == 0 or tout[0] <= t0 or np.any(np.diff(tout) <= 0):
+        raise ScenarioError(f"tout = {tout!r}: expected increasing output times after t0 = {t0!r} s")
+    if x0.shape != (lib.n_x,) or not 0 <= lib.n_x - 2 * nq:
+        raise ScenarioError(
+            f"x0 has shape {x0.shape} and nq = {nq}: the library integrates x of size {lib.n_x} "
+            "= (q, qd, w) with 2 nq <= size"
+        )
+    if np.size(p) != lib.n_p:
+        raise ScenarioError(f"p has {np.size(p)} values; the library's functions take {lib.n_p}")
+    tout = np.ascontiguousarray(tout)
+    y = np.array(x0, float)
+    n = y.size
+    yout = np.zeros((tout.size, n))
+    st = (ctypes.c_longlong * len(STATS))()
+    info = np.zeros(3)
+    p = np.ascontiguousarray(p, float)
+    ov = option_vector(opts, h0)
+    rc = lib.radau5_solve(
+        ptr(p), nq, n - 2 * nq, float(t0), tout.size, ptr(tout), ptr(y), ptr(yout), ptr(ov), st, ptr(info)
+    )
+    stats = dict(zip(STATS, (int(v) for v in st)))
+    if rc:
+        raise RadauError(float(info[0]), FAILURES[rc].format(max_steps=opts.max_steps, h=info[2]))
+    return yout, stats, float(info[1])
+
+
+def run_segments(model: Model, actuation: ca.Function, x0, p, grid, segs, opts, progress=None):
+    """Integrate the reduced ODE segment by segment, each started afresh from the state reached.
+
+    Parameters
+    ----------
+    model : Model
+        A linear-constraint model (the reduced ODE).
+    actuation : casadi.Function
+        t -> (l, v, a); compiled into the integrator's right-hand side.
+    x0 : array_like
+        (p1, p1d, w) at t = 0.
+    p : array_like
+        The model's parameter vector.
+    grid, segs
+        The output grid and the segments (start, output times relative to it) from ``integration_loop.output_segments``:
+        segments end at every break point of the actuation.
+    opts : SolverOptions
+        rtol, atol, max_steps, max_step.
+    progress : tqdm-like, optional
+        Updated with the simulated seconds of each segment.
+
+    Returns
+    -------
+    tuple
+        What the CVODES path (integration_loop.run_chunks) returns: (states on the grid (K, n_x), None,
+        wall time [s] of the C calls, steps, statistics as in :func:`solve_segment`, summed).
+    """
+    lib = library(model, actuation)
+    nq = len(independent(model))
+    x = np.asarray(x0, float)
+    xs, stats, wall = [x], dict.fromkeys(STATS, 0), 0.0
+    for t0, tout in segs:
+        times = np.round(t0 + np.asarray(tout), 12)
+        tic = _time.perf_counter()
+        # afresh, from RADAU5's first step: starting from the previous segment's last step instead saves
+        # 4 of 1787 steps (paper-swing n = 10, eta = 1e-4 s)
+        X, st, _ = solve_segment(lib, nq, p, t0, times, x, opts)
+        wall += _time.perf_counter() - tic
+        for k, v in st.items():
+            stats[k] += v
+        xs += list(X[np.isin(times, grid)])
+        x = X[-1]
+        if progress is not None:
+            progress.update(float(tout[-1]))
+    return np.array(xs), None, wall, stats["steps"], stats
