@@ -202,3 +202,16 @@ def compile_functions(name: str, functions: list[ca.Function], jacobians: dict |
         log.info("compiling %s (%d kB of C) into %s", name, len(src) // 1000, lib.parent)
         _build(src, lib, cc[0])
     return {f.name(): ca.external(f.name(), str(lib)) for f in functions}
+
+
+def model_functions(model, kind: str, build, compiled: bool = True) -> dict[str, ca.Function]:
+    """``build()`` -> (functions, jacobians) of one model, by name, built once per model and ``kind``; compiled
+    (C, cached by :func:`compile_functions`) unless ``compiled`` is false."""
+    key = (kind, compiled)
+    if key not in model.cache:
+        functions, jacobians = build()
+        name = f"{model.name.replace('-', '_')}_{kind}"
+        model.cache[key] = (
+            compile_functions(name, functions, jacobians) if compiled else {f.name(): f for f in functions}
+        )
+    return model.cache[key]

@@ -51,7 +51,7 @@ import numpy as np
 
 from ..config.checks import ScenarioError
 from ..config.sections import SCHEMES, SolverSection
-from .compiled import compile_functions
+from .compiled import model_functions
 from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
 from .model import Model
 from .reduced_ode import SLACK_SCALE, WORK_SCALE, n_integrals
@@ -275,16 +275,12 @@ def condensed_functions(model: Model, compiled: bool = True) -> dict[str, ca.Fun
     qdd, lam); c from :func:`condensation_data`.
     """
     refuse_unless_condensable(model)
-    key = ("condensed", compiled)
-    if key not in model.cache:
+
+    def build():
         check_structure(model)
-        functions, jacobians = symbolic_functions(model)
-        if compiled:
-            name = model.name.replace("-", "_") + "_condensed"
-            model.cache[key] = compile_functions(name, functions, jacobians)
-        else:
-            model.cache[key] = {f.name(): f for f in functions}
-    return model.cache[key]
+        return symbolic_functions(model)
+
+    return model_functions(model, "condensed", build, compiled)
 
 
 def condensed_problem(model: Model, actuation: ca.Function, c, compiled: bool = True) -> dict:

@@ -30,7 +30,7 @@ from __future__ import annotations
 import casadi as ca
 
 from ..config.checks import ScenarioError
-from .compiled import compile_functions
+from .compiled import model_functions
 from .model import Model
 
 INPUTS = ("x", "l", "v", "a", "p")
@@ -170,12 +170,4 @@ def reduced_functions(model: Model, compiled: bool = True) -> dict[str, ca.Funct
     ``reduced_ode`` (x, l, v, a, p) -> xdot, with an exact Jacobian when compiled, x = (p1, p1d, w);
     ``reduced_outputs`` -> (q, qd, qdd, lam).
     """
-    key = ("reduced", compiled)
-    if key not in model.cache:
-        functions, jacobians = symbolic_functions(model)
-        if compiled:
-            name = model.name.replace("-", "_") + "_reduced"
-            model.cache[key] = compile_functions(name, functions, jacobians)
-        else:
-            model.cache[key] = {f.name(): f for f in functions}
-    return model.cache[key]
+    return model_functions(model, "reduced", lambda: symbolic_functions(model), compiled)
