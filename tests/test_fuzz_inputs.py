@@ -163,3 +163,9 @@ def test_broken_scenario_files_name_the_file(tmp_path, data):
         load_scenario(path)
     except OUR_ERRORS as exc:
         assert "broken.toml" in str(exc)
+    from cableswing.config.ranges import load_ranges
+
+    try:
+        load_ranges(path, BASE)
+    except OUR_ERRORS as exc:
+        assert "broken.toml" in str(exc)

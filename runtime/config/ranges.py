@@ -334,11 +334,18 @@ def load_ranges(path: str | Path, sc: Scenario) -> list[StudyParameter]:
     if not path.exists() and str(path) in shipped_ranges():
         path = resources.files(__package__) / "cases" / "ranges" / f"{path}.toml"
     try:
-        table = tomllib.loads(path.read_text())
+        table = tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise RangesError(
+            f"ranges file {str(path)!r}: not UTF-8 text (byte {exc.start}); TOML files are UTF-8"
+        ) from None
     except OSError as exc:
         raise RangesError(
             f"ranges file {str(path)!r}: cannot read ({exc.strerror}); shipped ranges: {', '.join(shipped_ranges())}"
         ) from None
     except tomllib.TOMLDecodeError as exc:
         raise RangesError(f"ranges file {str(path)!r}: invalid TOML ({exc})") from None
-    return parse_ranges(table, sc)
+    try:
+        return parse_ranges(table, sc)
+    except RangesError as exc:
+        raise RangesError(f"ranges file {str(path)!r}: {exc}") from None
