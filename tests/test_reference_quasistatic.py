@@ -46,13 +46,9 @@ def test_slow_motion_follows_rigid_cable_kinematics():
     )
     ds = Simulation(sc).run().ds
     l = ds.l.values  # (time, cable)
-    L, EA, rho, g = 7.19, 1.2e11 * 2.01e-4, 0.9753, 10.0
-    lam = 1.2e4 * g / 4
-    u = exact.static_displacement(L, lam, L, EA, rho, g, 5.42 - l)
-    b = sc.model.joint_positions
-    rigid = l + u
-    z = -rigid.mean(axis=1)
-    alpha = -(rigid @ b[:, 1]) / np.sum(b[:, 1] ** 2)
+    # the paper's cable (L, EA, rho) on g = 10, from the exit sheave at 5.42 m; m_c = 1.2e4 kg
+    ref = exact.quasi_static_pose(l, sc.model.joint_positions, 7.19, 1.2e11 * 2.01e-4, 0.9753, 10.0, 5.42, 1.2e4)
+    z, alpha, lam, u = ref["z"], ref["alpha"], ref["tension"], ref["u_end"]
     assert abs(l[-1, 0] - 0.2) < 1e-12 and np.abs(alpha).max() > 0.03  # it did move: 0.2 m, 2 degrees
     np.testing.assert_allclose(ds.z.values, z, atol=1e-3 * np.abs(z).max())
     np.testing.assert_allclose(ds.alpha.values, alpha, atol=1e-3 * np.abs(alpha).max())

@@ -157,3 +157,17 @@ def static_displacement(s: np.ndarray, lam: float, L: float, EA: float, rho: flo
     below = np.maximum(s - s_v, 0.0)
     # over the hanging part T falls by rho g per metre below s_v
     return (top - rho * g * below**2 / 2) / EA
+
+
+def quasi_static_pose(
+    l: np.ndarray, joints: np.ndarray, L: float, EA: float, rho: float, g: float, s_v: float, m_c: float
+) -> dict[str, np.ndarray]:
+    """The slow-motion limit of four equal vertical cables: each joint hangs at its actuator position plus the
+    static stretch, the tension is m_c g / 4, and the platform's heave and roll follow the joints (rigid-cable
+    kinematics, small angles). ``l``: (time, cable) actuator positions [m]; returns z, alpha, tension, u_end."""
+    lam = m_c * g / len(joints)
+    u = static_displacement(L, lam, L, EA, rho, g, s_v - l)
+    rigid = l + u
+    z = -rigid.mean(axis=1)
+    alpha = -(rigid @ joints[:, 1]) / np.sum(joints[:, 1] ** 2)
+    return {"z": z, "alpha": alpha, "tension": lam, "u_end": u}
