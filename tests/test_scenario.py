@@ -46,6 +46,7 @@ def test_defaults_are_the_papers():
         "baumgarte_w": 20.0,
         "baumgarte_zeta": 1.0,
         "max_samples": 1000000,
+        "integrator": "cvodes",
     }
     assert sc.actuators == paper_actuation().config()
     assert (sc.output.dir, sc.output.plots) == ("results/scenario", True)
