@@ -192,7 +192,7 @@ class NumpyReducedODE:
         K = ca.jacobian(s.r - s.Mr @ a_bar, s.x)[:, : 2 * nr]
         self.kfun = ca.Function("K", s.inputs + [a_bar], [ca.densify(K)])
         m = model.m
-        self.T, self.x = np.zeros(1), np.zeros(2 * nr + 2)
+        self.T, self.x = np.zeros(1), np.zeros(2 * nr + reduced.n_integrals(model.m))
         self.l, self.v, self.a, self.p = np.zeros(m), np.zeros(m), np.zeros(m), np.asarray(p, float).copy()
         self.Mr, self.r, self.acc, self.Kt = np.zeros((nr, nr)), np.zeros(nr), np.zeros(nr), np.zeros((2 * nr, nr))
         self._act = self._bind(self.act, [self.T], [self.l, self.v, self.a])
@@ -222,7 +222,7 @@ class NumpyReducedODE:
 
     def rhs_naive(self, t, y):
         l, v, a = self.act(t)
-        Mr, r = self.terms(np.concatenate([y, [0.0, 0.0]]), l, v, a, self.p)
+        Mr, r = self.terms(np.concatenate([y, np.zeros(len(self.x) - len(y))]), l, v, a, self.p)
         return np.concatenate([y[self.nr :], np.linalg.solve(Mr.full(), r.full().ravel())])
 
     def jac(self, t, y):
@@ -239,7 +239,7 @@ class NumpyReducedODE:
         """Tensions from the states with the runtime's output function (uncompiled), on the grid."""
         K = len(grid)
         l, v, a = self.act.map(K)(grid)
-        X = np.vstack([Y.T, np.zeros((2, K))])
+        X = np.vstack([Y.T, np.zeros((len(self.x) - Y.shape[1], K))])  # the integrals play no part here
         return np.asarray(self.outputs.map(K)(X, l, v, a, ca.repmat(ca.DM(self.p), 1, K))[3]).T
 
 
@@ -392,7 +392,7 @@ def _cvodes_profile(model: Model, p, act, actuation, sc: Scenario, tr) -> dict:
             integrators[tuple(tout)] = ca.integrator("chunk", "cvodes", dae, 0.0, list(tout), o)
     build = time.perf_counter() - tic
     ind = reduced.independent(model)
-    x = np.concatenate([tr.q[0, ind], tr.qd[0, ind], np.zeros(2)])
+    x = np.concatenate([tr.q[0, ind], tr.qd[0, ind], np.zeros(reduced.n_integrals(model.m))])
     keys = (
         "t_wall_total",
         "t_proc_total",
@@ -455,7 +455,7 @@ def profile_fast(model: Model, sc: Scenario) -> dict:
     lap("outputs (derived quantities, xarray, energy balance)")
     cv = _cvodes_profile(model, p, act, actuation, sc, tr)
     ind = reduced.independent(model)
-    X = np.column_stack([tr.q[:, ind], tr.qd[:, ind], tr.work * reduced.WORK_SCALE]).T
+    X = np.column_stack([tr.q[:, ind], tr.qd[:, ind], tr.work * reduced.WORK_SCALE, tr.slack * reduced.SLACK_SCALE]).T
     K = len(tr.time)
     tic = time.perf_counter()
     l, v, a = act.map(K)(tr.time)
@@ -679,7 +679,7 @@ def case2(args) -> dict:
                 {
                     "n": n,
                     "basis": basis,
-                    "states": 2 * nr + 2,
+                    "states": 2 * nr + reduced.n_integrals(model.m),
                     "wall_s": fast["wall_s"],
                     "steps": fast["steps"],
                     "integration_s": fast["integration_s"],
