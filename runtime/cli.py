@@ -83,9 +83,7 @@ def cmd_simulate(args) -> int:
     out = Path(args.out or sc.output.dir)
     with result_folder(out) as tmp:  # checked and locked before the work, swapped in whole after it
         res = Simulation(sc).run(progress=True)
-        names = [write_netcdf(res.ds, tmp / "result.nc").name]
-        if not args.no_plots and sc.output.plots:
-            names += [p.name for p in res.plot(tmp)]
+        names = [p.name for p in res.write(tmp, plots=not args.no_plots and sc.output.plots)]
     _print_summary(sc, res)
     for name in names:
         print(f"wrote {out / name}")

@@ -117,11 +117,15 @@ class Result:
         ``folder`` defaults to the scenario's ``output.dir``, ``plots`` to its ``output.plots``.
         """
         folder = Path(folder or self.scenario.output.dir)
-        plots = self.scenario.output.plots if plots is None else plots
         with result_folder(folder) as tmp:
-            names = [write_netcdf(self.ds, tmp / RESULT_FILE).name]
-            names += [p.name for p in (self.plot(tmp) if plots else [])]
+            names = [p.name for p in self.write(tmp, plots)]
         return [folder / name for name in names]
+
+    def write(self, folder: Path, plots: bool | None = None) -> list[Path]:
+        """``result.nc`` and, if ``plots`` (default: ``output.plots``), the plots into an existing ``folder``;
+        :meth:`save` wraps it in a results folder that appears whole."""
+        plots = self.scenario.output.plots if plots is None else plots
+        return [write_netcdf(self.ds, folder / RESULT_FILE), *(self.plot(folder) if plots else [])]
 
 
 class Simulation:

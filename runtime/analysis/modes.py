@@ -202,7 +202,7 @@ def _localise(S: np.ndarray, w2: np.ndarray, mass: np.ndarray) -> np.ndarray:
 
 def joints(model: Model, p) -> np.ndarray:
     """Joint positions b_i in body axes from the parameter vector: (m, 3)."""
-    return np.array([[p[model.parameter_index(f"joint_{ax}", i)] for ax in "xyz"] for i in range(1, model.m + 1)])
+    return model.joint_positions(p)
 
 
 def joint_radius(model: Model, p) -> float:

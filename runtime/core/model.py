@@ -136,6 +136,10 @@ class Model:
                 return k
         raise KeyError(f"model {self.name} has no parameter {quantity!r} (cable {cable}, sheave {sheave})")
 
+    def joint_positions(self, p) -> np.ndarray:
+        """Joint positions b_i in body axes from the parameter vector ``p``: (m, 3) [m]."""
+        return np.array([[p[self.parameter_index(f"joint_{ax}", i)] for ax in "xyz"] for i in range(1, self.m + 1)])
+
     def parameter_indices(self, quantity: str) -> list[int]:
         """Positions of every entry of ``quantity`` (for example ``eta``: one per cable)."""
         return [k for k, e in enumerate(self.parameters) if e["quantity"] == quantity]

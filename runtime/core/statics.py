@@ -132,7 +132,7 @@ def static_equilibrium(
 
 
 def _scale_hint(model: Model, p) -> str:
-    joints = np.array([[p[model.parameter_index(f"joint_{ax}", i)] for ax in "xyz"] for i in range(1, model.m + 1)])
+    joints = model.joint_positions(p)
     big = [e["name"] for e, v in zip(model.parameters, p) if abs(v) > 1e100 or 0 < abs(v) < 1e-100]
     if big:
         return f"parameters far out of any physical range: {', '.join(big[:6])}"
@@ -143,7 +143,7 @@ def _scale_hint(model: Model, p) -> str:
 
 
 def _hint(model: Model, p) -> str:
-    joints = np.array([[p[model.parameter_index(f"joint_{ax}", i)] for ax in "xy"] for i in range(1, model.m + 1)])
+    joints = model.joint_positions(p)[:, :2]
     size = max(float(np.abs(joints).max()), 1e-300)
     if model.m > 2 and np.linalg.matrix_rank(np.c_[np.ones(model.m), joints / size], tol=1e-9) < 3:
         return (
