@@ -24,6 +24,7 @@ import xarray as xr
 
 from .analysis.local_sensitivity import Sensitivities, local_sensitivities
 from .analysis.modes import ModalResult, modal_analysis
+from .analysis.shaper_tuning import tune_to_modes, untuned_actuators
 from .config.checks import ScenarioError, unknown_key_message
 from .config.scenario import Scenario
 from .config.scenario_keys import SOLVER_KEYS
@@ -147,6 +148,8 @@ class Simulation:
             raise ScenarioError(unknown_key_message(f"solver.{unknown[0]}", SOLVER_KEYS))
         self.scenario = scenario.replace(**{f"solver.{k}": v for k, v in solver.items()}) if solver else scenario
         self._model = model
+        if untuned_actuators(self.scenario):  # shaped profiles with frequencies = "modes": this model's own
+            self.scenario = tune_to_modes(self.scenario, self.model)
 
     @cached_property
     def model(self) -> Model:

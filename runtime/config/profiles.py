@@ -31,8 +31,18 @@ from typing import Any, ClassVar
 import casadi as ca
 import numpy as np
 
-from .checks import ProfileError, check_boolean, check_number, is_number, join_key, unknown_key_message
+from .checks import (
+    ProfileError,
+    check_boolean,
+    check_choice,
+    check_number,
+    check_table,
+    is_number,
+    join_key,
+    unknown_key_message,
+)
 from .expression_sandbox import evaluate_expression, parse_expression
+from .input_shapers import SHAPERS, residual_vibration, shaper_impulses, steady_gain
 from .profile_tables import read_table
 
 
@@ -59,6 +69,40 @@ def _number_list(key, v):
     if not isinstance(v, (list, tuple)):
         raise ProfileError(f"{key} = {v!r}: expected a list of numbers")
     return tuple(check_number(f"{key}[{k}]", x, error=ProfileError) for k, x in enumerate(v))
+
+
+#: the value of a shaped profile's ``frequencies`` that asks for the model's own mode frequencies
+FROM_MODES = "modes"
+
+
+def _shaper(key, v):
+    return check_choice(key, v, SHAPERS, error=ProfileError)
+
+
+def _frequencies(key, v):
+    if v == FROM_MODES:
+        return v
+    if not isinstance(v, (list, tuple)) or not v:
+        raise ProfileError(f"{key} = {v!r}: expected a non-empty list of frequencies in Hz, or {FROM_MODES!r}")
+    return tuple(_positive(f"{key}[{k}]", x) for k, x in enumerate(v))
+
+
+def _damping_ratios(key, v):
+    if not isinstance(v, (list, tuple)):
+        raise ProfileError(f"{key} = {v!r}: expected a list of damping ratios in [0, 1)")
+    return tuple(
+        check_number(f"{key}[{k}]", x, low=0.0, high=1.0, high_open=True, error=ProfileError) for k, x in enumerate(v)
+    )
+
+
+def _labels(key, v):
+    if not isinstance(v, (list, tuple)) or not v:
+        raise ProfileError(f"{key} = {v!r}: expected a non-empty list of mode labels such as 'bounce'")
+    return tuple(_string(f"{key}[{k}]", x) for k, x in enumerate(v))
+
+
+def _table(key, v):
+    return check_table(key, v, error=ProfileError)
 
 
 # ---------------------------------------------------------------------------
@@ -379,6 +423,146 @@ class ExpressionProfile(Profile):
         return {"kind": self.kind, "expr": self.expr, "breakpoints": [float(x) for x in self.breakpoints_]}
 
 
+@dataclass(frozen=True)
+class ShapedProfile(Profile):
+    """A base motion convolved with a ZV or ZVD input shaper tuned to modes of the rig.
+
+    l(t) = l_b(0) + (1 / g) sum_j A_j (l_b(t - t_j) - l_b(0)), with the base
+    l_b held at l_b(0) before it starts (t < t_j) and the impulses (A_j, t_j)
+    of :func:`~cableswing.config.input_shapers.shaper_impulses`: one shaper
+    per frequency, convolved. A linear oscillator at a tuned frequency driven
+    by l is left with no vibration from t_N, the last impulse, on (ZVD: also
+    a zero derivative of that residual with respect to the frequency).
+
+    The same steady swing: shaping a sine of frequency f_b multiplies it by
+    the shaper's gain G = sum_j A_j exp(-i 2 pi f_b t_j), which shrinks its
+    amplitude by |G| and delays it. With ``compensate`` (the default) the
+    motion is divided by g = |G|, so the steady amplitude is the base's
+    again; the delay, -arg(G) / (2 pi f_b) (for undamped shapers exactly half
+    the shaper's duration), is left: a steady periodic swing delayed in time
+    is the same swing. This keeps the shaper's guarantee exact (it holds for
+    the convolution, and a scale factor leaves a zero residual zero), where
+    shaping only a start envelope multiplied onto the sine would not be a
+    convolution and would cancel the modes only approximately. f_b is the
+    base's ``frequency`` (sine, paper); other bases end held or unknown, and
+    are compensated at 0 Hz, where the gain is exactly 1 (nothing changes).
+
+    Parameters
+    ----------
+    base : Profile
+        The motion to shape (any kind but shaped).
+    frequencies : tuple of float, or "modes"
+        Hz, > 0, one shaper per frequency. "modes": the lowest frequencies of
+        the modes labelled ``mode_labels``, filled in from the scenario's own
+        modal analysis by :class:`cableswing.Simulation`.
+    shaper : str
+        "zv" or "zvd".
+    damping : tuple of float
+        Damping ratio of each mode in [0, 1); empty: all 0.
+    mode_labels : tuple of str
+        Which modes "modes" means.
+    compensate : bool
+        Keep the base's steady amplitude (see above).
+
+    Examples
+    --------
+    >>> p = ShapedProfile(base=SineProfile(amplitude=0.2, frequency=0.1), frequencies=(2.0,), shaper="zv")
+    >>> p.impulses()[1].tolist(), p.breakpoints(10.0)
+    ([0.0, 0.25], (0.25,))
+    >>> round(float(p.function()(2.625)[0]), 12)   # 0.2 sin(2 pi 0.1 (t - 0.125)): amplitude kept, delayed
+    0.2
+    """
+
+    kind: ClassVar[str] = "shaped"
+    checks: ClassVar[dict] = {
+        "base": _table,
+        "frequencies": _frequencies,
+        "shaper": _shaper,
+        "damping": _damping_ratios,
+        "mode_labels": _labels,
+        "compensate": _boolean,
+    }
+    base: Profile
+    frequencies: tuple | str
+    shaper: str = "zvd"
+    damping: tuple = ()
+    mode_labels: tuple = ("tilt about x", "bounce")
+    compensate: bool = True
+
+    def __post_init__(self):
+        if isinstance(self.base, ShapedProfile):
+            raise ProfileError("base.kind = 'shaped': shape once, with one frequency per mode, instead of twice")
+        count = len(self.mode_labels) if self.frequencies == FROM_MODES else len(self.frequencies)
+        if len(self.damping) not in (0, count):
+            raise ProfileError(
+                f"damping = {list(self.damping)!r}: give one damping ratio per frequency ({count}), or none for 0"
+            )
+
+    @property
+    def tuned(self) -> bool:
+        """Whether the frequencies are numbers (not yet "modes")."""
+        return self.frequencies != FROM_MODES
+
+    def impulses(self) -> tuple[np.ndarray, np.ndarray]:
+        """The shaper's amplitudes A_j and times t_j (s)."""
+        if not self.tuned:
+            raise ProfileError(
+                f"frequencies = {FROM_MODES!r} is filled in from the model's modes by cs.Simulation (and "
+                "`cableswing simulate`); outside it give the frequencies in Hz, e.g. frequencies = [2.2, 5.3]"
+            )
+        return shaper_impulses(self.shaper, self.frequencies, self.damping)
+
+    @property
+    def steady_frequency(self) -> float:
+        """f_b, Hz: the base's ``frequency`` if it has one, else 0."""
+        return float(getattr(self.base, "frequency", 0.0))
+
+    def gain(self) -> complex:
+        """The shaper's complex gain at the base's steady frequency."""
+        return steady_gain(*self.impulses(), self.steady_frequency)
+
+    def position(self, t):
+        amp, times = self.impulses()
+        start = float(self.base.function()(0.0)[0])
+        scale = abs(self.gain()) if self.compensate else 1.0
+        moved = [a * ca.if_else(t < tj, 0.0 * t, self.base.position(t - tj) - start) for a, tj in zip(amp, times)]
+        return start + sum(moved) / scale
+
+    def breakpoints(self, t_end):
+        times = []
+        for tj in self.impulses()[1]:
+            times += [tj, *(tj + b for b in self.base.breakpoints(t_end - tj))] if tj < t_end else []
+        return _inside(times, t_end)
+
+    def config(self):
+        return {
+            "kind": self.kind,
+            "shaper": self.shaper,
+            "frequencies": self.frequencies if not self.tuned else list(self.frequencies),
+            "damping": list(self.damping),
+            "mode_labels": list(self.mode_labels),
+            "compensate": self.compensate,
+            "base": self.base.config(),
+        }
+
+    def describe(self):
+        out = self.config() | {"base": self.base.describe()}
+        if not self.tuned:
+            return out
+        amp, times = self.impulses()
+        gain, f_b = self.gain(), self.steady_frequency
+        zeta = self.damping or (0.0,) * len(self.frequencies)
+        return out | {
+            "impulse_amplitudes": amp.tolist(),
+            "impulse_times_s": times.tolist(),
+            "duration_s": float(times[-1]),
+            "steady_frequency_hz": f_b,
+            "steady_gain": abs(gain),
+            "steady_delay_s": float(-np.angle(gain) / (2 * math.pi * f_b)) if f_b > 0 else 0.0,
+            "residual_vibration_ratio": [residual_vibration(amp, times, f, z) for f, z in zip(self.frequencies, zeta)],
+        }
+
+
 # ---------------------------------------------------------------------------
 # config -> profile
 # ---------------------------------------------------------------------------
@@ -399,7 +583,15 @@ def _config_keys(cls: type[Profile]) -> dict[str, tuple]:
 
 KINDS: dict[str, type[Profile]] = {
     cls.kind: cls
-    for cls in (PaperProfile, SineProfile, ConstantProfile, SmoothStepProfile, TableProfile, ExpressionProfile)
+    for cls in (
+        PaperProfile,
+        SineProfile,
+        ConstantProfile,
+        SmoothStepProfile,
+        TableProfile,
+        ExpressionProfile,
+        ShapedProfile,
+    )
 }
 #: per kind: key -> (default, check)
 PROFILE_KEYS: dict[str, dict[str, tuple]] = {kind: _config_keys(cls) for kind, cls in KINDS.items()}
@@ -410,7 +602,7 @@ NUMERIC_PROFILE_KEYS = tuple(
 )
 
 # the short names of the public API: cableswing.profiles.Sine(amplitude=0.05, frequency=0.5)
-Paper, Sine, Constant, SmoothStep, Table, Expression = KINDS.values()
+Paper, Sine, Constant, SmoothStep, Table, Expression, Shaped = KINDS.values()
 
 
 def profile_from_config(cfg: Mapping[str, Any], base_dir: Path | None = None, *, key_prefix: str = "") -> Profile:
@@ -449,6 +641,8 @@ def profile_from_config(cfg: Mapping[str, Any], base_dir: Path | None = None, *,
         return _table_profile(values, base_dir, key_prefix)
     if kind == "expression":
         return _expression_profile(values, key_prefix)
+    if kind == "shaped":
+        values["base"] = profile_from_config(values["base"], base_dir, key_prefix=join_key(key_prefix, "base"))
     try:
         return KINDS[kind](**values)
     except ProfileError as exc:  # the profile names its own field; put it in context

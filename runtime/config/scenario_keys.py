@@ -5,6 +5,7 @@ Flat keys: any ``model`` or ``solver`` key, ``solver`` (= ``solver.method``),
 sets it on every actuator whose profile has it. Dotted keys address
 anything: ``model.n``, ``output.dir``, ``actuators.A.amplitude``,
 ``actuators.A.kind`` (which keeps only the keys the new kind accepts),
+``actuators.A.base.amplitude`` (the base motion of a shaped profile),
 ``actuators.grouping``.
 
 Everything here edits the raw scenario table; the caller validates the
@@ -69,9 +70,10 @@ def _dotted_path(raw: dict, actuators: Mapping[str, Mapping], key: str) -> tuple
             raise ScenarioError(f"override {key!r}: expected {section}.KEY")
         return path  # an unknown KEY is reported by the validation, with close matches
     if section == "actuators":
-        if len(path) < 2 or len(path) > 3:
+        if len(path) < 2 or len(path) > 4 or (len(path) == 4 and path[2] != "base"):
             raise ScenarioError(
-                f"override {key!r}: expected actuators.NAME.KEY, actuators.grouping or actuators.profile.KEY"
+                f"override {key!r}: expected actuators.NAME.KEY, actuators.NAME.base.KEY (of a shaped "
+                "profile), actuators.grouping or actuators.profile.KEY"
             )
         if path[1] not in ("grouping", "profile"):
             _materialize_actuators(raw, actuators)
@@ -102,5 +104,5 @@ def _set_path(raw: dict, path: tuple[str, ...], value: Any, key: str) -> None:
             raise ScenarioError(f"override {key!r}: {part!r} holds {child!r}, not a table")
         node = child
     node[path[-1]] = value
-    if path[0] == "actuators" and path[-1] == "kind" and len(path) == 3:
+    if path[0] == "actuators" and path[-1] == "kind" and len(path) in (3, 4):
         _drop_keys_of_other_kinds(node)
