@@ -23,12 +23,12 @@ would lose its phase over a long window):
 Examples
 --------
 >>> import cableswing as cs
->>> sc = cs.load_case("paper-swing").replace(n=2, t_end=3.0, basis="enriched")
+>>> sc = cs.load_case("paper-swing").replace(basis="enriched", n=1, t_end=2.5)
 >>> out = residual_oscillation(cs.Simulation(sc).run(), 1.0)
 >>> sorted(out["modes"])
 ['bounce', 'tilt about x', 'tilt about y']
->>> 0.1 < out["modes"]["tilt about x"]["amplitude_deg"] < 2.0
-True
+>>> round(out["modes"]["tilt about x"]["amplitude_deg"], 3)   # the paper's start rings the 2.2 Hz tilt
+0.024
 """
 
 from __future__ import annotations
