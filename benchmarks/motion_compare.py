@@ -20,7 +20,8 @@ and the full enriched basis n = 8 (``--models`` picks). For each run: tension ra
 run and after T_s), residual tilt and bounce amplitudes after T_s
 (:func:`cableswing.analysis.residual_oscillation.residual_oscillation`), the peak force of each
 actuator (the sum over its cables of ``actuator_force``), and the wall time of the simulation at the
-scenario's tolerances (rtol 1e-6, atol 1e-9). Prints a table, and ``--json FILE`` writes everything.
+scenario's tolerances (rtol 1e-6, atol 1e-9; ``--rtol``, ``--atol``). Prints a table; ``--json FILE`` writes
+everything.
 """
 
 from __future__ import annotations
@@ -72,7 +73,7 @@ def zvd_start(base: cs.Scenario, t_s: float, tuned_to: dict) -> tuple[cs.Scenari
 
 
 def run_one(sc: cs.Scenario, model_changes: dict, t_s: float, t_end: float) -> dict:
-    sc = sc.replace(t_end=t_end, eta=0.0, **model_changes)
+    sc = sc.replace(t_end=t_end, eta=0.0, **model_changes)  # model_changes: the model's and the tolerances
     sim = cs.Simulation(sc)
     start = time.perf_counter()
     res = sim.run()
@@ -160,13 +161,15 @@ def main(argv=None) -> int:
     ap.add_argument("--t-end", type=float, default=20.0)
     ap.add_argument("--steady-t-end", type=float, default=40.0, help="0: do not measure the steady band")
     ap.add_argument("--steady-from", type=float, default=20.0)
+    ap.add_argument("--rtol", type=float, default=1e-6, help="integrator tolerances (the scenario's by default)")
+    ap.add_argument("--atol", type=float, default=1e-9)
     ap.add_argument("--json", type=Path, help="write every number here")
     args = ap.parse_args(argv)
     models = [m for m in args.models.split(",") if m]
     unknown = [m for m in models if m not in MODELS]
     if unknown or args.tune_on not in MODELS:
         ap.error(f"--models {unknown} / --tune-on {args.tune_on!r}: allowed {', '.join(MODELS)}")
-    base = cs.load_case("paper-swing")
+    base = cs.load_case("paper-swing").replace(rtol=args.rtol, atol=args.atol)
     modes = {model: model_modes(base, MODELS[model]) for model in dict.fromkeys([args.tune_on, *models])}
     print("mode frequencies [Hz] per model:", json.dumps(modes))
     motions, info = {}, {}
@@ -177,7 +180,7 @@ def main(argv=None) -> int:
         motions["zvd"], info["zvd"] = zvd_start(base, args.t_s, modes[args.tune_on])
         print("ZVD start:", json.dumps(info["zvd"], indent=1))
     for path in args.scenarios:
-        motions[path.stem] = cs.load_scenario(path)
+        motions[path.stem] = cs.load_scenario(path).replace(rtol=args.rtol, atol=args.atol)
     for model in models:  # load and compile every model first, so no wall time below includes that
         cs.Simulation(base.replace(t_end=0.05, **MODELS[model])).run()
     runs, steady = {}, {}
@@ -199,7 +202,9 @@ def main(argv=None) -> int:
             "runs": {f"{motion}/{model}": r for (motion, model), r in runs.items()},
             "steady_band": steady,
             "load_average": os.getloadavg(),
-            "note": "wall times on a shared machine; undamped (eta = 0), rtol 1e-6, atol 1e-9",
+            "rtol": args.rtol,
+            "atol": args.atol,
+            "note": "wall times on a shared machine; undamped (eta = 0)",
         }
         with atomic_path(args.json) as tmp:
             tmp.write_text(json.dumps(out, indent=1))
