@@ -29,9 +29,9 @@ test: $(STAMP)
 fuzz: $(STAMP)
 	$(PY) -m pytest -q tests/test_fuzz_inputs.py --hypothesis-profile=fuzz --hypothesis-show-statistics
 
-## the paper's swing case: result file, plots and a summary in $(OUT)
+## the paper's swing case beside the converged model: result files, plots (tensions_vs_converged.png) and a summary in $(OUT)
 demo: $(STAMP)
-	$(VENV)/bin/cableswing simulate --case paper-swing --out $(OUT)
+	$(VENV)/bin/cableswing simulate --case paper-swing --compare-converged --out $(OUT)
 
 ## benchmarks/README.md: the speed benchmarks with their baselines (20-40 min); ARGS="--quick" for a smoke run
 bench: $(STAMP)

@@ -1,6 +1,6 @@
 """The ``cableswing`` command line.
 
-cableswing simulate  [SCENARIO | --case NAME] [--set key=value ...] [--out DIR] [--no-plots]
+cableswing simulate  [SCENARIO | --case NAME] [--set key=value ...] [--out DIR] [--no-plots] [--compare-converged]
 cableswing statics   [SCENARIO | --case NAME] [--set ...] [--json]
 cableswing crosscheck [SCENARIO | --case NAME] [--set ...] [--json]
 cableswing modes     [SCENARIO | --case NAME] [--set ...] [--count K] [--json] [--out DIR]
@@ -12,6 +12,8 @@ cableswing study     [SCENARIO | --case NAME] [--set ...] --ranges RANGES --samp
                      [--out DIR] [--resume] [--seed S]
 cableswing sensitivity [SCENARIO | --case NAME] [--set ...] --params E,m_c,... [--outputs ...]
                      [--mode forward|adjoint] [--out DIR] [--json]
+cableswing condensation-check [SCENARIO | --case NAME] [--set ...] [--threshold N] [--reference same|converged]
+                     [--json]
 cableswing cases
 """
 
@@ -28,6 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from .analysis.amplitude_sweep import amplitude_study, first_departure
+from .analysis.condensation_check import REFERENCES, THRESHOLD_N
+from .analysis.converged import converged_error
 from .analysis.convergence_sweep import convergence_study
 from .analysis.global_sensitivity import PLOT_FILE, RESULT_FILE
 from .analysis.modes import to_dict as modes_to_dict
@@ -82,12 +86,41 @@ def cmd_simulate(args) -> int:
     sc = _scenario(args)
     out = Path(args.out or sc.output.dir)
     with result_folder(out) as tmp:  # checked and locked before the work, swapped in whole after it
-        res = Simulation(sc).run(progress=True)
-        names = [p.name for p in res.write(tmp, plots=not args.no_plots and sc.output.plots)]
+        sim = Simulation(sc)
+        res = sim.run(progress=True)
+        converged = _converged_run(sim) if args.compare_converged else None
+        names = [p.name for p in res.write(tmp, plots=not args.no_plots and sc.output.plots, converged=converged)]
     _print_summary(sc, res)
+    if converged is not None:
+        _print_converged(res, converged)
     for name in names:
         print(f"wrote {out / name}")
     return 0
+
+
+def _converged_run(sim: Simulation) -> Result:
+    conv = sim.converged()
+    print(f"converged model: {_model_text(conv.scenario.model_description())}")
+    return conv.run(progress=True)
+
+
+def _print_converged(res: Result, converged: Result) -> None:
+    d = res.compare(converged)["tension"]
+    own = converged_error(converged.scenario)
+    note = f"; the converged model is within {own:.3g} N of enriched n = 16 at rtol 1e-10 on paper-swing" if own else ""
+    print(
+        f"against the converged model ({converged.label()}, {converged.ds.attrs['solve_wall_s']:.2f} s integration): "
+        f"max pointwise tension difference {d['max_N']:.4g} N ({d['relative_to_peak']:.2%} of the peak tension), "
+        f"cable {d['cable']} at t = {d['time_s']:.4g} s{note}"
+    )
+
+
+def _model_text(d: dict) -> str:
+    """A model description (Scenario.model_description) on one line."""
+    return (
+        f"{d['model']} (basis {d['basis']}, n = {d['n']}, constraint {d['constraint']}, reduction {d['reduction']}), "
+        f"{d['method'].upper()} on {d['integrator']} at rtol {d['rtol']:g}, atol {d['atol']:g}"
+    )
 
 
 def cmd_statics(args) -> int:
@@ -245,6 +278,7 @@ def cmd_study(args) -> int:
         )
         return 130
     _print_study(ds)
+    print(f"model: {_model_text(json.loads(ds.attrs['model']))}")
     for name in (RESULT_FILE, PLOT_FILE):
         if (out / name).exists():
             print(f"wrote {out / name}")
@@ -275,6 +309,7 @@ def cmd_sensitivity(args) -> int:
                     "elasticities": res.elasticities.tolist(),
                     "mode": args.mode,
                     "wall_s": res.wall_s,
+                    "model": res.model,
                 },
                 indent=1,
             )
@@ -284,6 +319,7 @@ def cmd_sensitivity(args) -> int:
         f"{sc.name}: exact derivatives ({args.mode} sensitivities through CVODES), "
         f"{res.wall_s['derivatives_s']:.1f} s for the derivatives"
     )
+    print(f"model: {_model_text(res.model)}")
     print(f"{'output':22s} {'value':>12s}  " + " ".join(f"{p:>12s}" for p in res.parameters))
     for i, name in enumerate(res.outputs):
         print(
@@ -293,6 +329,49 @@ def cmd_sensitivity(args) -> int:
     for f in files:
         print(f"wrote {f}")
     return 0
+
+
+def cmd_condensation_check(args) -> int:
+    res = Simulation(_scenario(args)).condensation_check(args.threshold, args.reference)
+    if args.json:
+        print(json.dumps(res, indent=1))
+        return 0
+    for key in ("condensed", "full"):
+        r = res[key]
+        print(f"{key:9s}: {_model_text(r)}; {r['solve_wall_s']:.3f} s integration")
+    d, pose = res["tension"], res["pose"]
+    print(
+        f"max tension difference {d['max_N']:.4g} N ({d['relative_to_peak']:.2e} of the peak tension), "
+        f"cable {d['cable']} at t = {d['time_s']:.6g} s"
+    )
+    print(
+        "max pose difference: "
+        + ", ".join(f"{k} {pose[k]:.3e} m" for k in ("x", "y", "z"))
+        + ", "
+        + ", ".join(f"{k} {pose[k]:.3e} rad" for k in ("alpha", "beta", "gamma"))
+    )
+    f = res["platform_frequencies_hz"]
+    print("platform frequencies [Hz]: condensed " + " ".join(f"{x:.6f}" for x in f["condensed"]))
+    print("                           full      " + " ".join(f"{x:.6f}" for x in f["full"]))
+    for w in res["warnings"]:
+        print(f"WARNING: {w}")
+    return 0
+
+
+def _condensation_check_parser(sub) -> None:
+    s = sub.add_parser(
+        "condensation-check", help="the condensed model (reduction=condensed) against the full model on a scenario"
+    )
+    _common(s)
+    s.add_argument("--threshold", type=float, default=THRESHOLD_N, help="N: warn above this tension difference")
+    s.add_argument(
+        "--reference",
+        choices=REFERENCES,
+        default="same",
+        help="same: the full model on the scenario's basis and n; converged: the converged model",
+    )
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_condensation_check)
 
 
 def cmd_cases(args) -> int:
@@ -329,6 +408,11 @@ def parser() -> argparse.ArgumentParser:
     _common(s)
     s.add_argument("--out", help="output folder (default: the scenario's output.dir)")
     s.add_argument("--no-plots", action="store_true")
+    s.add_argument(
+        "--compare-converged",
+        action="store_true",
+        help="also run the converged model (enriched, n = 12, Radau at rtol 1e-8): tensions_vs_converged.png",
+    )
     s.set_defaults(func=cmd_simulate)
     s = sub.add_parser("statics", help="static equilibrium: tension and end displacement per cable")
     _common(s)
@@ -411,6 +495,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--out", help="folder for sensitivity.nc and elasticities.png")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_sensitivity)
+    _condensation_check_parser(sub)
     s = sub.add_parser("cases", help="list the named cases")
     s.set_defaults(func=cmd_cases)
     return ap

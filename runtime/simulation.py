@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .analysis.condensation_check import THRESHOLD_N, condensation_check
+from .analysis.converged import converged_scenario, pose_difference, tension_difference
 from .analysis.local_sensitivity import Sensitivities, local_sensitivities
 from .analysis.modes import ModalResult, modal_analysis
 from .config.checks import ScenarioError, unknown_key_message
@@ -31,11 +33,14 @@ from .core import pipeline
 from .core.integration_loop import Trajectory
 from .core.model import Model, load_model
 from .core.statics import StaticState, static_equilibrium
+from .io.comparison_figures import plot_tensions_against
 from .io.result_figures import plot_all
 from .io.result_folder import result_folder
 from .io.results import write_netcdf
 
 RESULT_FILE = "result.nc"
+#: beside a result, the converged model's result and the figure of both (``write(..., converged=...)``)
+CONVERGED_FILE, CONVERGED_FIGURE = "converged.nc", "tensions_vs_converged.png"
 #: linear constraints: the largest platform angle [deg] to which they are documented to hold (docs/model.md
 #: section 9): from 14.4 degrees of roll (actuator amplitude 0.6 m) the peak roll departs by more than 1 % from
 #: the exact constraints' (amplitude study, paper-swing, eta = 1e-4 s, n = 10, DAE both)
@@ -107,25 +112,52 @@ class Result:
             )
         return out
 
-    def plot(self, folder: str | Path) -> list[Path]:
-        """tensions.png, pose.png, displacement.png and phase_q11.png in ``folder``."""
-        return plot_all(self.ds, Path(folder))
+    def compare(self, reference: Result) -> dict:
+        """The largest pointwise differences from another result of the same scenario (another model's).
 
-    def save(self, folder: str | Path | None = None, plots: bool | None = None) -> list[Path]:
+        ``tension``: max |T - T_ref| over time and cables [N], its time, cable and share of the reference's
+        peak tension; ``pose``: max |pose - pose_ref| per coordinate (m, rad).
+        """
+        return {"tension": tension_difference(self.ds, reference.ds), "pose": pose_difference(self.ds, reference.ds)}
+
+    def label(self) -> str:
+        """The model in a few words, for legends: basis, n, reduction."""
+        m = self.scenario.model
+        return f"{m.basis} n = {m.n}" + (", condensed" if m.reduction == "condensed" else "")
+
+    def plot(self, folder: str | Path, converged: Result | None = None) -> list[Path]:
+        """tensions.png, pose.png, displacement.png and phase_q11.png in ``folder``; with a ``converged``
+        result (:meth:`Simulation.converged`) also tensions_vs_converged.png: both models' tensions and
+        their pointwise difference."""
+        paths = plot_all(self.ds, Path(folder))
+        if converged is not None:
+            ref_label = f"{converged.label()} (converged)"
+            paths.append(
+                plot_tensions_against(self.ds, converged.ds, Path(folder) / CONVERGED_FIGURE, self.label(), ref_label)
+            )
+        return paths
+
+    def save(
+        self, folder: str | Path | None = None, plots: bool | None = None, converged: Result | None = None
+    ) -> list[Path]:
         """``result.nc`` (and the plots) as one folder: it appears whole or not at all, replacing the old one.
 
-        ``folder`` defaults to the scenario's ``output.dir``, ``plots`` to its ``output.plots``.
+        ``folder`` defaults to the scenario's ``output.dir``, ``plots`` to its ``output.plots``;
+        ``converged``: also converged.nc and tensions_vs_converged.png (:meth:`plot`).
         """
         folder = Path(folder or self.scenario.output.dir)
         with result_folder(folder) as tmp:
-            names = [p.name for p in self.write(tmp, plots)]
+            names = [p.name for p in self.write(tmp, plots, converged)]
         return [folder / name for name in names]
 
-    def write(self, folder: Path, plots: bool | None = None) -> list[Path]:
-        """``result.nc`` and, if ``plots`` (default: ``output.plots``), the plots into an existing ``folder``;
-        :meth:`save` wraps it in a results folder that appears whole."""
+    def write(self, folder: Path, plots: bool | None = None, converged: Result | None = None) -> list[Path]:
+        """``result.nc`` and, if ``plots`` (default: ``output.plots``), the plots into an existing ``folder``
+        (and ``converged``'s, as in :meth:`save`); :meth:`save` wraps it in a results folder that appears whole."""
         plots = self.scenario.output.plots if plots is None else plots
-        return [write_netcdf(self.ds, folder / RESULT_FILE), *(self.plot(folder) if plots else [])]
+        files = [write_netcdf(self.ds, folder / RESULT_FILE)]
+        if converged is not None:
+            files.append(write_netcdf(converged.ds, folder / CONVERGED_FILE))
+        return files + (self.plot(folder, converged) if plots else [])
 
 
 class Simulation:
@@ -197,6 +229,18 @@ class Simulation:
         return local_sensitivities(
             self.scenario, list(parameters), list(outputs), mode=mode, model=self.model, history=history
         )
+
+    def converged(self) -> Simulation:
+        """The same scenario on the converged model (enriched basis, n = 12, Radau at rtol 1e-8), to set beside
+        this one: ``res.compare(sim.converged().run())``, ``res.save(converged=...)``."""
+        return Simulation(converged_scenario(self.scenario))
+
+    def condensation_check(self, threshold_N: float = THRESHOLD_N, reference: str = "same") -> dict:
+        """The condensed model's tension and pose differences from the full model on this scenario, and both
+        models' platform frequencies; ``exceeds_threshold`` when the tensions differ by more than
+        ``threshold_N`` (``reference="converged"``: against the converged model instead of the same basis and n).
+        """
+        return condensation_check(self.scenario, threshold_N, reference)
 
     def crosscheck(self, progress: bool = False) -> dict:
         """The ODE path against the DAE path: largest tension difference and the DAE's constraint drift."""

@@ -1,5 +1,6 @@
 """Scenarios: defaults, cases, validation messages, parameter vector, overrides, TOML round trip."""
 
+import dataclasses
 import json
 import math
 
@@ -24,7 +25,9 @@ def build(**sections):
 def test_defaults_are_the_papers():
     sc = scenario_from_dict({})
     m = sc.model
-    assert (m.n, m.basis, m.constraint, m.cables) == (10, "paper", "linear", 4)
+    # the basis and n that reach the converged tensions soonest (model_section.DEFAULT_N), not the paper's
+    assert (m.n, m.basis, m.constraint, m.cables, m.reduction) == (1, "enriched", "linear", 4, "none")
+    assert scenario_from_dict({"model": {"basis": "paper"}}).model.n == 10  # the paper's n with its basis
     assert m.E == 1.2e11 and m.A == 2.01e-4 and m.rho == 0.9753 and m.L == 7.19
     assert m.m_c == 1.2e4 and m.g == 10.0 and m.eta == 0.0
     assert np.allclose(sc.model.inertia, np.diag([1.48e5, 1.48e5, 8e3]))
@@ -56,12 +59,15 @@ def test_cases():
     assert list_cases() == ["paper-fig9", "paper-swing"]
     swing = load_case("paper-swing")
     defaults = scenario_from_dict({}, name="paper-swing")
-    # the case file spells out every default; it must not drift from them
-    assert swing.model == defaults.model and swing.solver == defaults.solver
+    # the case file spells out every default but the basis (and so n): it keeps the paper's model
+    assert (swing.model.basis, swing.model.n) == ("paper", 10)
+    assert swing.model == dataclasses.replace(defaults.model, basis="paper", n=10)
+    assert swing.solver == defaults.solver
     assert swing.actuators == defaults.actuators and swing.t_end == 20.0
     assert swing.output.dir == "results/paper-swing"
     fig9 = load_case("paper-fig9")
     assert fig9.actuators == fig9_actuation().config() and fig9.t_end == 20.0
+    assert fig9.model == swing.model  # the paper's rig and model
     l, v, _ = fig9.actuation().evaluate([0.5])
     assert np.allclose(l, 0.01) and fig9.actuation().breakpoints(20.0) == ()
     assert load("paper-fig9") == fig9

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from cableswing import Simulation, load_case
 from cableswing.analysis.local_sensitivity import SensitivityError, central_differences
 from cableswing.analysis.outputs import evaluate_outputs
+from cableswing.cli import main
 
 #: n = 2 and 1.5 s keep it quick; the window holds the 1 s switch of actuator A, so the peak sits after a jump
 #: of the acceleration; tight tolerances so that the finite differences are accurate
@@ -42,6 +45,19 @@ def test_values_are_the_simulation_outputs(forward):
     sc, s = forward
     ref = evaluate_outputs(Simulation(sc).run().ds, s.outputs)
     assert np.allclose(s.values, ref, rtol=1e-7, atol=0)
+
+
+def test_the_result_says_which_model_ran(forward, tmp_path, capsys):
+    sc, s = forward
+    assert s.model == sc.model_description() and s.model["model"] == "m4s3-paper-n2-linear"
+    assert s.model["rtol"] == 1e-10 and s.model["integrator"] == "cvodes" and s.model["reduction"] == "none"
+    assert json.loads(s.to_dataset().attrs["model"]) == s.model
+    args = ["sensitivity", "--case", "paper-swing", "--set", "n=2", "--set", "t_end=0.3", "--params", "m_c"]
+    assert main([*args, "--outputs", "peak_tension", "--out", str(tmp_path / "a")]) == 0
+    text = capsys.readouterr().out
+    assert "model: m4s3-paper-n2-linear (basis paper, n = 2, constraint linear, reduction none)" in text
+    assert main([*args, "--set", "rtol=1e-7", "--out", str(tmp_path / "b"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["model"]["rtol"] == 1e-7
 
 
 def test_adjoint_equals_forward():

@@ -154,3 +154,23 @@ def test_cli_reports_bad_input_by_key():
     )
     assert out.returncode == 2
     assert "L" in out.stderr and "-1" in out.stderr
+
+
+def test_compare_converged_writes_both_runs_and_their_difference(tmp_path, capsys):
+    from cableswing.cli import main
+
+    args = ["simulate", "--case", "paper-swing", "--set", "n=2", "--set", "t_end=0.5", "--set", "eta=1e-4"]
+    assert main([*args, "--compare-converged", "--out", str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    own, conv = (xr.load_dataset(tmp_path / name) for name in ("result.nc", "converged.nc"))
+    model = json.loads(conv.attrs["scenario"])
+    assert model["model"]["basis"] == "enriched" and model["model"]["n"] == 12
+    assert model["solver"]["integrator"] == "radau" and model["solver"]["rtol"] == 1e-8
+    assert json.loads(own.attrs["scenario"])["model"]["n"] == 2  # the scenario's own run is untouched
+    d = np.abs(own.tension.values - conv.tension.values)  # independent of Result.compare
+    k, i = np.unravel_index(d.argmax(), d.shape)
+    assert f"max pointwise tension difference {d.max():.4g} N" in text
+    assert f"cable {i + 1} at t = {own.time.values[k]:.4g} s" in text
+    assert 1.0 < d.max() < 1e3  # paper n = 2 is 4 % stiff in tilt: it parts from the converged model at once
+    assert (tmp_path / "tensions_vs_converged.png").stat().st_size > 10_000
+    assert (tmp_path / "tensions.png").exists()

@@ -6,6 +6,7 @@ eta = 1e-4 s, so a run takes a fraction of a second.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -384,7 +385,11 @@ def test_cli_study_writes_the_result_and_the_plot(tmp_path, capsys):
     assert main(args) == 0
     text = capsys.readouterr().out
     assert "morris study: 6 runs, 0 failed" in text and "peak_roll [rad]" in text
+    assert "model: m4s3-paper-n2-linear (basis paper, n = 2, constraint linear, reduction none), ODE on cvodes" in text
     assert (tmp_path / "out" / RESULT_FILE).exists() and (tmp_path / "out" / "indices.png").exists()
+    recorded = json.loads(xr.load_dataset(tmp_path / "out" / RESULT_FILE).attrs["model"])
+    assert recorded == load_case("paper-swing").replace(n=2, t_end=1, eta=1e-4).model_description()
+    assert recorded["n"] == 2 and recorded["rtol"] == 1e-6
     ranges.write_text("[m_c]\nlow = 2e4\nhigh = 1e4\n")
     assert main(args + ["--resume"]) == 2
     assert "ranges [m_c]: low = 20000 >= high = 10000; need low < high" in capsys.readouterr().err

@@ -98,8 +98,8 @@ class StudyDefinition:
     outputs : tuple of str
         Output names, expanded (see :func:`outputs.expand_outputs`).
     subject : dict
-        What is evaluated: ``{"scenario": ...}`` (resolved scenario) or
-        ``{"function": "module.name"}``.
+        What is evaluated: ``{"scenario": ..., "model": ...}`` (resolved scenario, and
+        :meth:`Scenario.model_description`) or ``{"function": "module.name"}``.
     seed : int
         Seed of the sampling and of the bootstrap confidence intervals.
     levels : int
@@ -212,6 +212,8 @@ def _new_dataset(d: StudyDefinition, X: np.ndarray) -> xr.Dataset:
     ds.attrs.update(
         {"title": "cableswing sensitivity study", "method": d.method, "definition": d.to_json(), "digest": d.digest()}
     )
+    if "model" in d.subject:  # which model the runs use, beside the indices (also in the definition)
+        ds.attrs["model"] = json.dumps(d.subject["model"])
     return ds
 
 
@@ -495,7 +497,8 @@ def scenario_study(
         raise StudyError(f"seed = {seed!r}: expected an integer >= 0")
     params = _parameters(ranges, scenario)
     names = tuple(expand_outputs(outputs, scenario.model.m, scenario.t_end))
-    d = StudyDefinition(method, params, samples, names, {"scenario": scenario.to_dict()}, seed, levels)
+    subject = {"scenario": scenario.to_dict(), "model": scenario.model_description()}
+    d = StudyDefinition(method, params, samples, names, subject, seed, levels)
     return d, SimulationEvaluator(scenario, params, names)
 
 

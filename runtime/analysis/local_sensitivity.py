@@ -37,8 +37,9 @@ point, not per step).
 from __future__ import annotations
 
 import copy
+import json
 import time as _time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -76,6 +77,8 @@ class Sensitivities:
     wall_s: dict
     #: (time, dtension/dtheta (K, m, n_theta)) when the whole tension history was asked for
     history: tuple[np.ndarray, np.ndarray] | None = None
+    #: which model and solver settings ran (:meth:`Scenario.model_description`)
+    model: dict = field(default_factory=dict)
 
     @property
     def elasticities(self) -> np.ndarray:
@@ -92,7 +95,7 @@ class Sensitivities:
                 "elasticity": (("output", "parameter"), self.elasticities),
             },
             coords=coords,
-            attrs={"wall_s": str(self.wall_s)},
+            attrs={"wall_s": str(self.wall_s), "model": json.dumps(self.model)},
         )
         if self.history is not None:
             t, dT = self.history
@@ -347,7 +350,7 @@ def local_sensitivities(
     if history:
         K, m = H["tension"].shape
         hist = (g.grid, dH["tension"].reshape(m, K, -1).transpose(1, 0, 2))  # rows of vec(): column-major
-    return Sensitivities(outputs, list(parameters), g.theta0, values, dY, wall, hist)
+    return Sensitivities(outputs, list(parameters), g.theta0, values, dY, wall, hist, sc.model_description())
 
 
 def _derivatives(g: _Graph, weights, mode: str, history: bool = False):

@@ -10,6 +10,8 @@ Examples
 >>> ms = resolve_model({"n": 4, "L": [7.0, 7.1, 7.2, 7.3]})
 >>> ms.n, ms.per_cable("L")[3], ms.sheaves
 (4, 7.3, (3, 3, 3, 3))
+>>> [(ms.basis, ms.n) for ms in (resolve_model({}), resolve_model({"basis": "paper"}))]
+[('enriched', 1), ('paper', 10)]
 >>> resolve_model({"n": 0})
 Traceback (most recent call last):
 ...
@@ -28,6 +30,14 @@ import numpy as np
 from .checks import ScenarioError, check_choice, check_integer, check_keys, check_number, check_table, is_list
 
 BASES = ("paper", "enriched")
+#: model.n where a scenario does not give it, by basis. The enriched basis holds the cables' static shape
+#: exactly at any n, so n = 1 already has the platform frequencies right (3e-7) and, measured on paper-swing
+#: (20 s) against the converged model (enriched n = 16, CVODES rtol 1e-10; benchmarks/default_model.py), gives
+#: the converged tensions soonest: max |T - T_ref| 0.51 N at the default rtol 1e-6 with eta = 1e-4 s, where
+#: n = 2, 4 and 8 need rtol 1e-7 to 1e-8 for 0.5 to 1.6 N and run 1.2 to 12 times longer (cable modes to
+#: resolve), and the paper basis stays 4.0 to 4.5 kN off at every n <= 12 (a 1 % platform-frequency error
+#: drifting out of phase). The paper basis keeps the paper's n = 10 (paper-swing reproduces the paper).
+DEFAULT_N = {"enriched": 1, "paper": 10}
 CONSTRAINTS = ("linear", "exact")
 #: "condensed": the cables follow pose and l through their static response (core/condensed.py)
 REDUCTIONS = ("none", "condensed")
@@ -55,8 +65,8 @@ class ModelSection:
     None (evenly on the ``joint_radius`` circle) or m points [x, y, z].
     """
 
-    n: int = 10  # modes per cable
-    basis: str = "paper"  # "paper" | "enriched"
+    n: int = DEFAULT_N["enriched"]  # modes per cable; if not given, DEFAULT_N of the basis
+    basis: str = "enriched"  # "paper" | "enriched": enriched reaches the converged tensions soonest (DEFAULT_N)
     constraint: str = "linear"  # "linear" | "exact"
     cables: int = 4
     sheaves_per_cable: Any = 3
@@ -131,9 +141,10 @@ def resolve_model(raw: Mapping) -> ModelSection:
     defaults = section_defaults(ModelSection)
     check_keys("model", check_table("model", raw), defaults)
     cfg = {**defaults, **raw}
+    basis = check_choice("model.basis", cfg["basis"], BASES)
     out: dict[str, Any] = {
-        "n": check_integer("model.n", cfg["n"], high=MAX_MODES),
-        "basis": check_choice("model.basis", cfg["basis"], BASES),
+        "n": check_integer("model.n", cfg["n"] if "n" in raw else DEFAULT_N[basis], high=MAX_MODES),
+        "basis": basis,
         "constraint": check_choice("model.constraint", cfg["constraint"], CONSTRAINTS),
         "cables": check_integer("model.cables", cfg["cables"], high=MAX_CABLES),
         "reduction": check_choice("model.reduction", cfg["reduction"], REDUCTIONS),

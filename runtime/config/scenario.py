@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 import tomli_w
 
+from ..generated import model_name
 from .actuation import Actuation, actuation_from_config, paper_actuation
 from .checks import ScenarioError, check_keys, check_number, check_string, check_table
 from .model_section import ModelSection, check_reduction, resolve_model
@@ -80,6 +81,27 @@ class Scenario:
     def model_spec(self) -> dict:
         """The structural choices the generated model is keyed by."""
         return self.model.spec()
+
+    def model_description(self) -> dict:
+        """Which model and solver settings this scenario runs: what studies and sensitivities print and record.
+
+        >>> from cableswing.config.cases import load_case
+        >>> d = load_case("paper-swing").model_description()
+        >>> d["model"], d["reduction"], d["integrator"], d["rtol"]
+        ('m4s3-paper-n10-linear', 'none', 'cvodes', 1e-06)
+        """
+        m, s = self.model, self.solver
+        return {
+            "model": model_name(**self.model_spec()),
+            "basis": m.basis,
+            "n": m.n,
+            "constraint": m.constraint,
+            "reduction": m.reduction,
+            "method": s.method,
+            "integrator": s.integrator if s.method == "ode" else "idas",
+            "rtol": s.rtol,
+            "atol": s.atol,
+        }
 
     def parameter_values(self, entries: Sequence[Mapping]) -> np.ndarray:
         """The model's parameter vector for the manifest ``entries`` of its parameters (``Model.parameters``)."""
