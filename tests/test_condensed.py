@@ -144,3 +144,23 @@ def test_exact_model_is_refused_by_the_core():
     model = load_model(n=1, basis="enriched", constraint="exact")
     with pytest.raises(ScenarioError, match="model.constraint = 'linear'"):
         condensed.condensed_functions(model)
+
+
+def test_a_cable_without_stiffness_is_refused_by_the_scenario_before_any_work():
+    """E = 0 (or A = 0) on one cable: its static response is singular; the scenario names the key and value."""
+    for key in ("E", "A"):
+        values = [1.2e11 if key == "E" else 2.01e-4] * 4
+        values[1] = 0.0
+        with pytest.raises(ScenarioError, match=rf"model\.{key}\[1\] = 0\.0: must be > 0"):
+            condensed_case(**{key: values})
+
+
+def test_a_cable_end_the_modes_cannot_move_is_refused(monkeypatch):
+    """A constraint row U1 = 0 (no mode moves the cable's end): no static response to the platform; named."""
+    model = load_model(n=1, basis="enriched")
+    p = load_case("paper-swing").parameter_values(model.parameters)
+    K, G = (np.asarray(x) for x in condensed.statics_function(model)(p))
+    G[2, model.cable_block(2)] = 0.0
+    monkeypatch.setattr(condensed, "statics_function", lambda _model: lambda _p: (K, G))
+    with pytest.raises(ScenarioError, match="cable 3's end displacement has no static response"):
+        condensed.condensation_data(model, p)

@@ -171,6 +171,7 @@ def test_compare_converged_writes_both_runs_and_their_difference(tmp_path, capsy
     k, i = np.unravel_index(d.argmax(), d.shape)
     assert f"max pointwise tension difference {d.max():.4g} N" in text
     assert f"cable {i + 1} at t = {own.time.values[k]:.4g} s" in text
-    assert 1.0 < d.max() < 1e3  # paper n = 2 is 4 % stiff in tilt: it parts from the converged model at once
+    # paper n = 2 has its tilt frequency 5.5 % high (2.34 against 2.217 Hz): it parts from the converged model at once
+    assert 1.0 < d.max() < 1e3
     assert (tmp_path / "tensions_vs_converged.png").stat().st_size > 10_000
     assert (tmp_path / "tensions.png").exists()

@@ -26,8 +26,9 @@ CONVERGED_MODEL = {"basis": "enriched", "n": 12, "reduction": "none"}
 #: its solver on the ODE path (the DAE path keeps IDAS, at the same tolerances)
 CONVERGED_SOLVER = {"integrator": "radau", "rtol": 1e-8, "atol": 1e-11}
 #: max |T - T_ref| over time and cables of the converged model against enriched n = 16, CVODES rtol 1e-10,
-#: on paper-swing (20 s), by eta [s]: benchmarks/default_model.py
-CONVERGED_ERROR_N = {1e-4: float("nan"), 0.0: float("nan")}
+#: on paper-swing (20 s), by eta [s] (benchmarks/default_model.py --ns 12 --integrators radau --rtols 1e-8).
+#: With eta = 1e-4 s: 0.39 N; rtol 1e-7 gives 0.59 N, 1e-6 2.3 N; n = 10 at 1e-8 0.35 N for half the time.
+CONVERGED_ERROR_N = {1e-4: 0.39}
 POSE = ("x", "y", "z", "alpha", "beta", "gamma")
 
 

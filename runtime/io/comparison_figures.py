@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .figures import FONT, new_figure, require, save_figure, style_axes, titled
+from .figures import FONT, LINESTYLES, new_figure, require, save_figure, style_axes, titled
 
 
 def plot_tensions_against(ds, ref, path, label: str, ref_label: str) -> Path:
-    """Tensions of ``ds`` (solid) and ``ref`` (dashed) per cable in kN, and ``ds - ref`` in N below.
+    """Tensions of ``ds`` (thin lines) and ``ref`` (wide, pale) per cable in kN, and ``ds - ref`` in N below.
 
     Both results must share the time grid and the cables (the same scenario run by two models).
     """
@@ -38,16 +38,15 @@ def plot_tensions_against(ds, ref, path, label: str, ref_label: str) -> Path:
     with matplotlib.rc_context(FONT):
         fig, (ax_t, ax_d) = new_figure(2, height=7.0)
         for k, c in enumerate(ds["cable"].values):
-            color = f"C{k}"
-            ax_t.plot(t, ds.tension.values[:, k] * 1e-3, color=color, lw=1.4, label=f"cable {int(c)}, {label}")
-            ax_t.plot(
-                t, ref.tension.values[:, k] * 1e-3, color=color, lw=1.4, ls="--", label=f"cable {int(c)}, {ref_label}"
-            )
-            ax_d.plot(t, diff[:, k], color=color, lw=1.0, label=f"cable {int(c)}")
+            color, ls = f"C{k}", LINESTYLES[k % len(LINESTYLES)]
+            ax_t.plot(t, ds.tension.values[:, k] * 1e-3, color=color, lw=1.4, label=f"cable {int(c)}")
+            ax_t.plot(t, ref.tension.values[:, k] * 1e-3, color=color, lw=2.4, alpha=0.45)
+            # equal cables (symmetric rigs) lie on top of each other: dashes keep each one visible
+            ax_d.plot(t, diff[:, k], color=color, lw=1.2, ls=ls, label=f"cable {int(c)}")
         style_axes(ax_t, "tension [kN]")
         style_axes(ax_d, "difference [N]")
-        ax_t.set_title(f"{label} (solid) and {ref_label} (dashed)")
-        ax_d.set_title(f"pointwise difference {label} - {ref_label}: up to {np.abs(diff).max():.4g} N")
+        ax_t.set_title(f"thin: {label}; wide, pale: {ref_label}")
+        ax_d.set_title(f"{label} minus converged: up to {np.abs(diff).max():.4g} N")
         ax_d.set_xlabel("time t [s]")
         fig.suptitle(titled("cable tensions against the converged model", ds))
         return save_figure(fig, path)
