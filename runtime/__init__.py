@@ -55,6 +55,11 @@ _EXPORTS = {
     "Simulation": "simulation",
     "StaticsResult": "simulation",
     "Study": "study",
+    "Optimization": "optimization",
+    "OptimizationResult": "optimization",
+    "OptimizationError": "analysis.motion_ocp",
+    "list_goals": "config.goals",
+    "load_goal": "config.goals",
 }
 __all__ = sorted(_EXPORTS)
 
@@ -75,9 +80,11 @@ def __dir__() -> list[str]:
 if TYPE_CHECKING:
     from .analysis.local_sensitivity import Sensitivities
     from .analysis.modes import ModalResult
+    from .analysis.motion_ocp import OptimizationError
     from .config import profiles
     from .config.cases import list_cases, load, load_case, load_scenario
     from .config.checks import ProfileError, ScenarioError
+    from .config.goals import list_goals, load_goal
     from .config.scenario import Scenario, scenario_from_dict
     from .core.compiled import CompileError
     from .core.integration_loop import SlackCableError, SolverError
@@ -85,5 +92,6 @@ if TYPE_CHECKING:
     from .core.statics import StaticsError
     from .errors import CableswingError
     from .io.result_folder import ResultFolderError
+    from .optimization import Optimization, OptimizationResult
     from .simulation import Result, Simulation, StaticsResult
     from .study import Study

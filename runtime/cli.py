@@ -12,6 +12,7 @@ cableswing study     [SCENARIO | --case NAME] [--set ...] --ranges RANGES --samp
                      [--out DIR] [--resume] [--seed S]
 cableswing sensitivity [SCENARIO | --case NAME] [--set ...] --params E,m_c,... [--outputs ...]
                      [--mode forward|adjoint] [--out DIR] [--json]
+cableswing optimize  [SCENARIO | --case NAME] --goal GOAL.toml|NAME [--set ...] [--out DIR] [--no-plots]
 cableswing cases
 """
 
@@ -34,6 +35,7 @@ from .analysis.modes import to_dict as modes_to_dict
 from .analysis.sweep_runs import to_json
 from .config.cases import list_cases, load_case, load_scenario
 from .config.checks import ScenarioError
+from .config.goals import list_goals
 from .config.overrides import parse_overrides
 from .config.scenario import Scenario
 from .errors import CableswingError
@@ -46,6 +48,7 @@ from .io.analysis_figures import (
 )
 from .io.result_folder import result_folder
 from .io.results import write_netcdf
+from .optimization import Optimization
 from .simulation import Result, Simulation
 from .study import Study
 
@@ -295,6 +298,23 @@ def cmd_sensitivity(args) -> int:
     return 0
 
 
+def cmd_optimize(args) -> int:
+    sc = _scenario(args)
+    opt = Optimization(sc, args.goal)  # the goal is checked against the scenario and the limits here
+    out = Path(args.out or f"results/{sc.name}-{opt.goal.name}")
+    with result_folder(out) as tmp:
+        rep = opt.run().write(tmp, plots=not args.no_plots)
+    s = rep["solver"]
+    print(f"{opt.goal.name} on {sc.name}: IPOPT {s['status']}, {s['iterations']} iterations, {rep['wall_s']:.1f} s")
+    print(f"residual oscillation energy {rep['residual_energy_J']:.3e} J (start gap {rep['start_gap_energy_J']:.3e} J)")
+    r = rep["replay"]
+    print("cable              " + " ".join(f"{i:8d}" for i in range(1, len(r["tension_min_N"]) + 1)))
+    print("min tension kN     " + _fmt_kn(r["tension_min_N"]))
+    print("max tension kN     " + _fmt_kn(r["tension_max_N"]))
+    print(f"wrote {out} (optimized.toml replays it: cableswing simulate {out / 'optimized.toml'})")
+    return 0
+
+
 def cmd_cases(args) -> int:
     for name in list_cases():
         print(f"{name:14s} {load_case(name).description}")
@@ -411,6 +431,12 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--out", help="folder for sensitivity.nc and elasticities.png")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_sensitivity)
+    s = sub.add_parser("optimize", help="design the actuators' start-up motion for a goal; optimized.toml in --out")
+    _common(s)
+    s.add_argument("--goal", required=True, help=f"goal TOML file, or a shipped goal: {', '.join(list_goals())}")
+    s.add_argument("--out", help="output folder (default: results/SCENARIO-GOAL)")
+    s.add_argument("--no-plots", action="store_true")
+    s.set_defaults(func=cmd_optimize)
     s = sub.add_parser("cases", help="list the named cases")
     s.set_defaults(func=cmd_cases)
     return ap

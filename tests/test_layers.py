@@ -34,7 +34,7 @@ LAYERS = [
     ("cableswing.io",),
     ("cableswing.core",),
     ("cableswing.analysis",),
-    ("cableswing.simulation", "cableswing.study"),
+    ("cableswing.simulation", "cableswing.study", "cableswing.optimization"),
     ("cableswing.cli",),
 ]
 

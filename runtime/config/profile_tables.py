@@ -20,24 +20,35 @@ from .checks import ProfileError
 
 def read_table(path: Path, key: str = "file") -> tuple[tuple[float, ...], tuple[float, ...]]:
     """Read a CSV with header ``t,l`` (extra whitespace allowed) into two tuples, t strictly increasing."""
+    return read_columns(path, key, ("t", "l"))
+
+
+def read_columns(path: Path, key: str, names: tuple[str, ...]) -> tuple[tuple[float, ...], ...]:
+    """Read a CSV whose header is ``names`` into one tuple per column, the first (t) strictly increasing."""
     try:
         with open(path, newline="") as fh:
             rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
     except OSError as exc:
         raise ProfileError(f"{key} = {str(path)!r}: cannot read ({exc.strerror})") from None
     header = [c.strip() for c in rows[0]] if rows else []
-    if header != ["t", "l"]:
-        raise ProfileError(f"{key} = {str(path)!r}: first row must be the header 't,l', got {','.join(header)!r}")
-    t, l = [], []
+    want = ",".join(names)
+    if header != list(names):
+        raise ProfileError(f"{key} = {str(path)!r}: first row must be the header '{want}', got {','.join(header)!r}")
+    cols = [[] for _ in names]
     for lineno, row in enumerate(rows[1:], start=2):
         try:
-            tv, lv = (float(c) for c in row)
+            values = [float(c) for c in row]
         except ValueError:
-            raise ProfileError(f"{key} = {str(path)!r}, row {lineno}: expected two numbers t,l, got {row!r}") from None
-        if not (math.isfinite(tv) and math.isfinite(lv)):
+            values = []
+        if len(values) != len(names):
+            raise ProfileError(
+                f"{key} = {str(path)!r}, row {lineno}: expected {len(names)} numbers {want}, got {row!r}"
+            )
+        if not all(math.isfinite(v) for v in values):
             raise ProfileError(f"{key} = {str(path)!r}, row {lineno}: values must be finite, got {row!r}")
-        t.append(tv)
-        l.append(lv)
+        for c, v in zip(cols, values):
+            c.append(v)
+    t = cols[0]
     if len(t) < 4:
         raise ProfileError(f"{key} = {str(path)!r}: needs at least 4 data rows, got {len(t)}")
     bad = [k for k in range(1, len(t)) if t[k] <= t[k - 1]]
@@ -46,4 +57,4 @@ def read_table(path: Path, key: str = "file") -> tuple[tuple[float, ...], tuple[
             f"{key} = {str(path)!r}: t must be strictly increasing; row {bad[0] + 2} has t = {t[bad[0]]}"
             f" after {t[bad[0] - 1]}"
         )
-    return tuple(t), tuple(l)
+    return tuple(tuple(c) for c in cols)

@@ -33,7 +33,7 @@ import numpy as np
 
 from .checks import ProfileError, check_boolean, check_number, is_number, join_key, unknown_key_message
 from .expression_sandbox import evaluate_expression, parse_expression
-from .profile_tables import read_table
+from .profile_tables import read_columns, read_table
 
 
 # the checks of profile config values: check(key, value) returns the clean value
@@ -53,6 +53,12 @@ def _string(key, v):
 
 def _boolean(key, v):
     return check_boolean(key, v, error=ProfileError)
+
+
+def _table(key, v):
+    if not isinstance(v, Mapping):
+        raise ProfileError(f"{key} = {v!r}: expected a profile table with key 'kind'")
+    return dict(v)
 
 
 def _number_list(key, v):
@@ -379,6 +385,96 @@ class ExpressionProfile(Profile):
         return {"kind": self.kind, "expr": self.expr, "breakpoints": [float(x) for x in self.breakpoints_]}
 
 
+@dataclass(frozen=True)
+class SplicedProfile(Profile):
+    """A jerk-piecewise-constant start from a table of (t, l, v, a), then another profile from its last row.
+
+    Between rows k and k + 1 the jerk is constant, j_k = (a_k+1 - a_k) / h_k,
+    and l = l_k + v_k s + a_k s^2 / 2 + j_k s^3 / 6 (s = t - t_k): the exact
+    motion of a triple integrator, C2 (l, v, a continuous), which is what the
+    motion optimiser designs. The rows must be that motion (each row's l and v
+    follow from the previous row's within 1e-9 of the motion's scale): a table
+    that is not is refused, since its jerks would be another motion's. From the
+    last row on, ``after`` (a profile table) runs with its clock started there:
+    l(t) = after(t - t_last), which must start at the last row's (l, v, a).
+    Before the first row the first l is held.
+
+    Breakpoints: every row (the jerk jumps) and after's own, shifted.
+
+    Examples
+    --------
+    >>> p = SplicedProfile(t=(0.0, 1.0), l=(0.0, 1 / 6), v=(0.0, 0.5), a=(0.0, 1.0),
+    ...                    after={"kind": "expression", "expr": "1/6 + t/2 + t**2/2"})
+    >>> [round(float(x), 6) for x in p.function()(0.5)]     # jerk 1 from rest
+    [0.020833, 0.125, 0.5]
+    >>> p.breakpoints(5.0)
+    (1.0,)
+    """
+
+    kind: ClassVar[str] = "spliced"
+    checks: ClassVar[dict] = {"file": _string, "after": _table}
+    t: tuple
+    l: tuple
+    v: tuple
+    a: tuple
+    after: dict = field(default_factory=dict, metadata={"required": True})
+    file: str = field(default="", metadata={"required": True})
+
+    def __post_init__(self):
+        t, l, v, a = (np.asarray(x, float) for x in (self.t, self.l, self.v, self.a))
+        if len(t) < 2 or not len(t) == len(l) == len(v) == len(a):
+            raise ProfileError(f"file {self.file!r}: needs at least 2 rows of (t, l, v, a), got {len(t)}")
+        if np.any(np.diff(t) <= 0):
+            raise ProfileError(f"file {self.file!r}: column t must be strictly increasing")
+        h, j = np.diff(t), np.diff(a) / np.diff(t)
+        l1, v1 = l[:-1] + v[:-1] * h + a[:-1] * h**2 / 2 + j * h**3 / 6, v[:-1] + a[:-1] * h + j * h**2 / 2
+        scale = max(np.abs(l).max(), np.abs(v).max() * t[-1], np.abs(a).max() * t[-1] ** 2, 1e-12)
+        bad = np.flatnonzero((np.abs(l1 - l[1:]) > 1e-9 * scale) | (np.abs(v1 - v[1:]) * t[-1] > 1e-9 * scale))
+        if bad.size:
+            raise ProfileError(
+                f"file {self.file!r}, row {bad[0] + 3}: l, v do not follow from the row before at constant jerk "
+                f"(expected l = {l1[bad[0]]!r}, v = {v1[bad[0]]!r}): the rows must be a triple integrator's motion"
+            )
+        end = [float(x) for x in self.after_profile().function()(0.0)]
+        if not np.allclose(end, [l[-1], v[-1], a[-1]], rtol=1e-9, atol=1e-9 * scale):
+            raise ProfileError(
+                f"after: starts at (l, v, a) = {end}, but the table ends at {[l[-1], v[-1], a[-1]]}; "
+                "the motion must be continuous in l, v and a"
+            )
+
+    def after_profile(self) -> Profile:
+        return profile_from_config(self.after, key_prefix="after")
+
+    def position(self, t):
+        tg = np.asarray(self.t, float)
+        l, v, a = (np.asarray(x, float) for x in (self.l, self.v, self.a))
+        j = np.diff(a) / np.diff(tg)
+
+        def by_interval(values):
+            return ca.pw_const(t, ca.DM(tg[1:-1]), ca.DM(values))
+
+        s = t - by_interval(tg[:-1])
+        inside = by_interval(l[:-1]) + s * (
+            by_interval(v[:-1]) + s * (by_interval(a[:-1]) / 2 + s * by_interval(j) / 6)
+        )
+        after = self.after_profile().position(t - tg[-1])
+        return ca.if_else(t < tg[0], l[0] + 0.0 * t, ca.if_else(t >= tg[-1], after, inside))
+
+    def breakpoints(self, t_end):
+        later = [self.t[-1] + b for b in self.after_profile().breakpoints(t_end - self.t[-1])]
+        return _inside([*self.t, *later], t_end)
+
+    def config(self):
+        return {"kind": self.kind, "file": self.file, "after": dict(self.after)}
+
+    def describe(self):
+        return self.config() | {
+            "rows": len(self.t),
+            "t_join": float(self.t[-1]),
+            "interpolation": "jerk constant between rows (C2), then 'after' from the last row",
+        }
+
+
 # ---------------------------------------------------------------------------
 # config -> profile
 # ---------------------------------------------------------------------------
@@ -399,7 +495,15 @@ def _config_keys(cls: type[Profile]) -> dict[str, tuple]:
 
 KINDS: dict[str, type[Profile]] = {
     cls.kind: cls
-    for cls in (PaperProfile, SineProfile, ConstantProfile, SmoothStepProfile, TableProfile, ExpressionProfile)
+    for cls in (
+        PaperProfile,
+        SineProfile,
+        ConstantProfile,
+        SmoothStepProfile,
+        TableProfile,
+        ExpressionProfile,
+        SplicedProfile,
+    )
 }
 #: per kind: key -> (default, check)
 PROFILE_KEYS: dict[str, dict[str, tuple]] = {kind: _config_keys(cls) for kind, cls in KINDS.items()}
@@ -410,7 +514,7 @@ NUMERIC_PROFILE_KEYS = tuple(
 )
 
 # the short names of the public API: cableswing.profiles.Sine(amplitude=0.05, frequency=0.5)
-Paper, Sine, Constant, SmoothStep, Table, Expression = KINDS.values()
+Paper, Sine, Constant, SmoothStep, Table, Expression, Spliced = KINDS.values()
 
 
 def profile_from_config(cfg: Mapping[str, Any], base_dir: Path | None = None, *, key_prefix: str = "") -> Profile:
@@ -449,6 +553,8 @@ def profile_from_config(cfg: Mapping[str, Any], base_dir: Path | None = None, *,
         return _table_profile(values, base_dir, key_prefix)
     if kind == "expression":
         return _expression_profile(values, key_prefix)
+    if kind == "spliced":
+        return _spliced_profile(values, base_dir, key_prefix)
     try:
         return KINDS[kind](**values)
     except ProfileError as exc:  # the profile names its own field; put it in context
@@ -479,15 +585,29 @@ def _check_profile_keys(kind: str, cfg: Mapping, key_prefix: str) -> dict:
 
 def _table_profile(values: dict, base_dir: Path | None, key_prefix: str) -> TableProfile:
     key = join_key(key_prefix, "file")
-    path = Path(values["file"]).expanduser()
-    if not path.is_absolute():
-        path = (Path(base_dir) if base_dir is not None else Path.cwd()) / path
-    path = path.resolve()
+    path = _resolve(values["file"], base_dir)
     t, l = read_table(path, key)
     try:
         return TableProfile(t=t, l=l, file=str(path), knot_breakpoints=values["knot_breakpoints"])
     except ProfileError as exc:
         raise ProfileError(f"{key}: {exc}") from None
+
+
+def _spliced_profile(values: dict, base_dir: Path | None, key_prefix: str) -> SplicedProfile:
+    key = join_key(key_prefix, "file")
+    path = _resolve(values["file"], base_dir)
+    t, l, v, a = read_columns(path, key, ("t", "l", "v", "a"))
+    try:
+        return SplicedProfile(t=t, l=l, v=v, a=a, after=values["after"], file=str(path))
+    except ProfileError as exc:
+        raise ProfileError(join_key(key_prefix, str(exc)) if key_prefix else str(exc)) from None
+
+
+def _resolve(file: str, base_dir: Path | None) -> Path:
+    path = Path(file).expanduser()
+    if not path.is_absolute():
+        path = (Path(base_dir) if base_dir is not None else Path.cwd()) / path
+    return path.resolve()
 
 
 def _expression_profile(values: dict, key_prefix: str) -> ExpressionProfile:

@@ -1,0 +1,269 @@
+"""The motion-design optimal control problem: direct multiple shooting, fixed-step RK4, IPOPT through CasADi.
+
+Decision: each free actuator's jerk, constant on N equal intervals of [0, T_s]
+(T_s itself too when the time is minimised), so its (l, v, a) is exact and C2
+(:mod:`cableswing.analysis.actuator_chain`); the plant's state at the N + 1
+nodes. Each interval's plant response comes from ``substeps`` RK4 steps of the
+plant's ODE with the actuators' exact (l, v, a) at every stage, one
+``ca.Function`` mapped over the intervals; the shooting gaps are equality
+constraints. CasADi differentiates it all exactly (IPOPT's exact Hessian).
+
+Why multiple shooting with RK4 and not collocation: the plant is 12 smooth,
+lightly coupled states whose fastest mode (5.3 Hz) is resolved by RK4 at
+h = 5 ms to 1e-6 of its phase per period; collocation at the same accuracy
+needs as many points, each one a set of NLP variables, where shooting keeps
+the substeps inside the interval function (measured on paper-swing-start,
+see docs/model.md "Motion design").
+
+Objective (weights of the goal):
+- ``residual``: the free oscillation left at T_s, 1/2 dx^T W dx with dx the
+  gap from the target's steady periodic swing, divided by the same energy of
+  the start's gap (so 1 means as much ringing as starting the swing at once);
+- ``peak_tension``: the largest tension over [0, T_s] above the static one,
+  divided by the static tension; ``tension_range``: the largest minus the
+  smallest, also divided by it;
+- ``time``: T_s divided by its upper bound.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..errors import CableswingError
+from .actuator_chain import chain_step, node_states
+from .motion_plant import Plant
+
+
+class OptimizationError(CableswingError, RuntimeError):
+    """IPOPT did not find an optimum: the message carries its return status."""
+
+
+@dataclass
+class Problem:
+    """One motion-design problem on a plant; s are (n_act, 3) arrays of (l, v, a)."""
+
+    plant: Plant
+    x_start: np.ndarray
+    s_start: np.ndarray
+    x_join: np.ndarray
+    s_join: np.ndarray
+    t_s: float
+    free: list
+    limits: list  # ChainLimits per actuator
+    tension: tuple = (-np.inf, np.inf)
+    weights: dict = field(default_factory=lambda: {"residual": 1.0})
+    t_min: float | None = None  # the time is a decision in [t_min, t_s] when weights["time"] > 0
+    residual_max: float = np.inf  # J
+    intervals: int = 40
+    substeps: int = 6
+    max_iter: int = 300
+    tol: float = 1e-8
+    hessian: str = "exact"
+    expand: bool = False
+    free_start: bool = False  # the free actuators start from rest anywhere in their stroke
+
+    @property
+    def free_time(self) -> bool:
+        return self.weights.get("time", 0.0) > 0
+
+    def energy_scale(self) -> float:
+        return max(self.plant.energy(self.x_start - self.x_join), 1e-300)
+
+
+@dataclass
+class Solution:
+    """The optimum: node times, (l, v, a) (N + 1, n_act, 3), jerks (N, n_act), states, tensions, solver facts."""
+
+    t_s: float
+    times: np.ndarray
+    s: np.ndarray
+    jerk: np.ndarray
+    x: np.ndarray
+    tension: np.ndarray
+    residual_J: float
+    objective: float
+    terms: dict
+    status: str
+    success: bool
+    iterations: int
+    wall_s: float
+
+
+def interval_function(plant: Plant, n_act: int, substeps: int) -> ca.Function:
+    """(x, s (3 n_act: l, v, a per actuator), j (n_act), h) -> x after h."""
+    x, s, j, h = ca.SX.sym("x", plant.n_x), ca.SX.sym("s", 3 * n_act), ca.SX.sym("j", n_act), ca.SX.sym("h")
+    l, v, a = s[0::3], s[1::3], s[2::3]
+
+    def motion(tau):  # the actuators' exact state tau after the interval's start
+        return l + v * tau + a * tau**2 / 2 + j * tau**3 / 6, v + a * tau + j * tau**2 / 2, a + j * tau
+
+    dt = h / substeps
+    xk = x
+    for k in range(substeps):
+        t0 = k * dt
+        k1 = plant.ode(xk, *motion(t0))
+        k2 = plant.ode(xk + dt / 2 * k1, *motion(t0 + dt / 2))
+        k3 = plant.ode(xk + dt / 2 * k2, *motion(t0 + dt / 2))
+        k4 = plant.ode(xk + dt * k3, *motion(t0 + dt))
+        xk = xk + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ca.Function("interval", [x, s, j, h], [xk], ["x", "s", "j", "h"], ["xf"])
+
+
+def chain_function(n_act: int) -> ca.Function:
+    """(s (3 n_act), j (n_act), h) -> s after h: the actuators' exact triple integrators over one interval."""
+    s, j, h = ca.SX.sym("s", 3 * n_act), ca.SX.sym("j", n_act), ca.SX.sym("h")
+    Phi, gam = chain_step(h)
+    out = [sum(Phi[r][c] * s[3 * i + c] for c in range(3)) + gam[r] * j[i] for i in range(n_act) for r in range(3)]
+    return ca.Function("chain", [s, j, h], [ca.vertcat(*out)], ["s", "j", "h"], ["sf"])
+
+
+def simulate_intervals(F: ca.Function, x0, S: np.ndarray, jerk: np.ndarray, h: float):
+    """Forward runs of the interval function: node states (n_x, N + 1)."""
+    X = [np.asarray(x0, float)]
+    for k in range(jerk.shape[1]):
+        X.append(np.asarray(F(X[-1], S[:, k], jerk[:, k], h)).ravel())
+    return np.array(X).T
+
+
+def solve(pb: Problem, jerk_guess: np.ndarray) -> Solution:
+    """IPOPT on the transcribed problem from ``jerk_guess`` (n_act, N), the jerks of the free actuators' guess."""
+    plant, N, n_act = pb.plant, pb.intervals, pb.plant.n_act
+    F = interval_function(plant, n_act, pb.substeps)
+    jlim = np.array([lim.jerk if np.isfinite(lim.jerk) else 1.0 for lim in pb.limits])
+    opti = ca.Opti()
+    U = opti.variable(len(pb.free), N)  # jerk / jerk limit of the free actuators
+    rows = {i: k for k, i in enumerate(pb.free)}
+    jerk = ca.vertcat(*[jlim[i] * U[rows[i], :] if i in rows else ca.DM.zeros(1, N) for i in range(n_act)])
+    T = opti.variable() if pb.free_time else pb.t_s
+    h = T / N
+    S = opti.variable(3 * n_act, N + 1)
+    opti.subject_to(ca.vec(S[:, 1:] - chain_function(n_act).map(N)(S[:, :N], jerk, ca.repmat(h, 1, N))) == 0)
+    scale = np.maximum(np.abs(pb.x_join - plant.x_static), np.abs(pb.x_start - plant.x_static))
+    scale = np.where(scale > 0, scale, 1.0) + 1e-3 * scale.max()
+    Xi = opti.variable(plant.n_x, N + 1)
+    X = ca.repmat(ca.DM(plant.x_static), 1, N + 1) + ca.diag(ca.DM(scale)) @ Xi
+    _start_constraints(pb, opti, S, X, Xi, scale)
+    xf = F.map(N)(X[:, :N], S[:, :N], jerk, ca.repmat(h, 1, N))
+    opti.subject_to(ca.vec((xf - X[:, 1:]) / ca.DM(scale)) == 0)
+    opti.subject_to(S[:, N] == ca.DM(pb.s_join.ravel()))
+    lam = plant.tension.map(N + 1)(X, S[0::3, :], S[1::3, :], S[2::3, :])
+    terms, T_ref = _objective_terms(pb, opti, X[:, N], lam, T)
+    _chain_constraints(pb, opti, U, S, lam, T_ref, T)
+    if np.isfinite(pb.residual_max):
+        opti.subject_to(terms["residual"] * pb.energy_scale() <= pb.residual_max)
+    opti.minimize(sum(pb.weights.get(k, 0.0) * v for k, v in terms.items()))
+    _initial_guess(pb, opti, F, U, Xi, S, T, jerk_guess, jlim, scale)
+    opts = {"ipopt.max_iter": pb.max_iter, "ipopt.tol": pb.tol, "ipopt.print_level": 0, "print_time": False}
+    opts["ipopt.hessian_approximation"] = pb.hessian
+    opts["expand"] = pb.expand
+    opti.solver("ipopt", opts)
+    t0 = time.perf_counter()
+    try:
+        sol = opti.solve()
+        val = sol.value
+    except RuntimeError:
+        stats = opti.stats()
+        raise OptimizationError(
+            f"IPOPT stopped with status {stats.get('return_status', 'unknown')!r} after "
+            f"{stats.get('iter_count', '?')} iterations: the goal's limits may leave no feasible motion, "
+            "or the optimiser needs more iterations (solver.max_iter)"
+        ) from None
+    wall = time.perf_counter() - t0
+    stats = opti.stats()
+    return _solution(pb, val, T, S, jerk, X, lam, terms, stats, wall)
+
+
+def _start_constraints(pb: Problem, opti: ca.Opti, S, X, Xi, scale) -> None:
+    """The start: the given states, or (``free_start``) rest in static equilibrium at a free position."""
+    if not pb.free_start:
+        opti.subject_to(S[:, 0] == ca.DM(pb.s_start.ravel()))
+        opti.subject_to(Xi[:, 0] == (pb.x_start - pb.plant.x_static) / scale)
+        return
+    fixed = [r for i in range(pb.plant.n_act) for r in range(3 * i, 3 * i + 3) if i not in pb.free or r % 3]
+    opti.subject_to(S[fixed, 0] == ca.DM(pb.s_start.ravel()[fixed]))
+    n = pb.plant.n_x // 2
+    stiff = [k for k in range(n) if pb.plant.W[k, k] > 0]
+    held = [k for k in range(n) if k not in stiff]
+    opti.subject_to(Xi[n:, 0] == 0)
+    if held:
+        opti.subject_to(Xi[held, 0] == 0)
+    z = ca.DM.zeros(pb.plant.n_act)
+    acc = pb.plant.ode(X[:, 0], S[0::3, 0], z, z)[[n + k for k in stiff]]
+    opti.subject_to(acc / ca.DM(scale[[n + k for k in stiff]]) == 0)
+
+
+def _objective_terms(pb: Problem, opti: ca.Opti, x_end, lam, T):
+    """The objective's terms as expressions; ``T_ref`` the static tension scale."""
+    dx = x_end - ca.DM(pb.x_join)
+    T_ref = float(np.max(np.abs(pb.plant.tension(pb.x_start, *pb.s_start.T))))
+    terms = {"residual": 0.5 * ca.bilin(ca.DM(pb.plant.W), dx, dx) / pb.energy_scale()}
+    if pb.weights.get("peak_tension", 0) > 0 or pb.weights.get("tension_range", 0) > 0:
+        hi, lo = opti.variable(), opti.variable()
+        opti.subject_to(ca.vec(lam) <= hi * T_ref)
+        opti.subject_to(ca.vec(lam) >= lo * T_ref)
+        opti.set_initial(hi, 1.0)
+        opti.set_initial(lo, 1.0)
+        terms["peak_tension"] = hi - 1.0
+        terms["tension_range"] = hi - lo
+    terms["time"] = T / pb.t_s
+    return terms, T_ref
+
+
+def _chain_constraints(pb: Problem, opti: ca.Opti, U, S, lam, T_ref: float, T) -> None:
+    opti.subject_to(opti.bounded(-1, ca.vec(U), 1))
+    for i, lim in enumerate(pb.limits):
+        for col, bound in ((2, lim.acceleration), (1, lim.velocity)):
+            if np.isfinite(bound):
+                opti.subject_to(opti.bounded(-1, S[3 * i + col, 1:].T / bound, 1))
+        lo, hi = lim.stroke
+        if np.isfinite(lo):
+            opti.subject_to(S[3 * i, :].T >= lo)
+        if np.isfinite(hi):
+            opti.subject_to(S[3 * i, :].T <= hi)
+    lo, hi = pb.tension
+    if np.isfinite(lo):
+        opti.subject_to(ca.vec(lam) / T_ref >= lo / T_ref)
+    if np.isfinite(hi):
+        opti.subject_to(ca.vec(lam) / T_ref <= hi / T_ref)
+    if pb.free_time:
+        opti.subject_to(opti.bounded(pb.t_min, T, pb.t_s))
+
+
+def _initial_guess(pb: Problem, opti, F, U, Xi, Svar, T, jerk_guess, jlim, scale) -> None:
+    h = pb.t_s / pb.intervals
+    jerk = np.asarray(jerk_guess, float)
+    S = np.vstack([node_states(pb.s_start[i], jerk[i], h).T for i in range(pb.plant.n_act)])
+    X = simulate_intervals(F, pb.x_start, S, jerk, h)
+    opti.set_initial(U, jerk[pb.free] / jlim[pb.free, None])
+    opti.set_initial(Svar, S)
+    opti.set_initial(Xi, (X - pb.plant.x_static[:, None]) / scale[:, None])
+    if pb.free_time:
+        opti.set_initial(T, pb.t_s)
+
+
+def _solution(pb, val, T, S, jerk, X, lam, terms, stats, wall) -> Solution:
+    t_s = float(val(T)) if pb.free_time else pb.t_s
+    N, n_act = pb.intervals, pb.plant.n_act
+    s = np.asarray(val(S)).T.reshape(N + 1, n_act, 3)
+    x = np.asarray(val(X))
+    dx = x[:, -1] - pb.x_join
+    values = {k: float(val(v)) for k, v in terms.items()}
+    return Solution(
+        t_s=t_s,
+        times=np.linspace(0.0, t_s, N + 1),
+        s=s,
+        jerk=np.asarray(val(jerk)).reshape(n_act, N).T,
+        x=x.T,
+        tension=np.asarray(val(lam)).T,
+        residual_J=pb.plant.energy(dx),
+        objective=float(sum(pb.weights.get(k, 0.0) * v for k, v in values.items())),
+        terms=values,
+        status=stats["return_status"],
+        success=bool(stats["success"]),
+        iterations=int(stats["iter_count"]),
+        wall_s=wall,
+    )

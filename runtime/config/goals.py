@@ -1,0 +1,204 @@
+"""Motion-design goals: what the optimiser must reach, within which limits, at what cost; shipped like cases.
+
+A goal file (TOML) holds:
+
+- ``t_s``: the start-up time, s (the upper bound when ``objective.time`` > 0);
+- ``[target.NAME]``: the steady motion of actuator NAME after t_s, a ``sine``
+  or ``constant`` profile table, its clock started at t_s (l(t) =
+  target(t - t_s)); an actuator without one holds its start position;
+- ``[start.NAME]`` (optional): the steady motion the platform swings under at
+  t = 0 (a stop manoeuvre); without it the platform starts at rest;
+- ``free``: the actuators the optimiser moves (default: all);
+- ``free_start``: true lets them start, at rest, from any position within the
+  stroke (the rig set there before the start), false (default) from the
+  scenario's l(0);
+- ``[limits]``: ``jerk``, ``acceleration``, ``velocity`` (m/s^k, bounds on the
+  magnitude), ``stroke = [low, high]`` (m), ``tension = [T_min, T_max]`` (N,
+  default [0, inf]: never slack), ``residual`` (J, the largest residual
+  energy, for minimum-time goals);
+- ``[objective]``: weights of ``residual``, ``peak_tension``,
+  ``tension_range``, ``time`` (docs/model.md, "Motion design");
+- ``[inner]``: the model optimised on, ``basis`` and ``n`` of the condensed model;
+- ``[transcription]``: ``intervals`` (N) and ``substeps`` (RK4 steps per interval);
+- ``[solver]``: IPOPT's ``max_iter``, ``tol`` and ``hessian``.
+
+Examples
+--------
+>>> "paper-swing-start" in list_goals()
+True
+>>> g = load_goal("paper-swing-start")
+>>> g.t_s, g.limits.jerk, g.weights["residual"]
+(2.0, 2.0, 1.0)
+>>> goal_from_dict({"t_s": 2.0, "limts": {}})
+Traceback (most recent call last):
+...
+cableswing.config.checks.ScenarioError: unknown key 'limts'; did you mean 'limits'? Allowed: ...
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from .checks import (
+    ScenarioError,
+    check_boolean,
+    check_choice,
+    check_integer,
+    check_keys,
+    check_number,
+    check_string,
+    check_table,
+    check_type,
+)
+from .profiles import Profile, profile_from_config
+
+TOP_KEYS = ("name", "description", "t_s", "free", "target", "start", "limits", "objective", "inner")
+TOP_KEYS += ("transcription", "solver", "free_start")
+LIMIT_KEYS = ("jerk", "acceleration", "velocity", "stroke", "tension", "residual")
+OBJECTIVES = ("residual", "peak_tension", "tension_range", "time")
+INNER_KEYS = {"basis": "enriched", "n": 1}
+TRANSCRIPTION_KEYS = {"intervals": 40, "substeps": 6}
+SOLVER_KEYS = {"max_iter": 300, "tol": 1e-8, "hessian": "limited-memory"}
+#: target and start motions: the steady, periodic kinds
+STEADY_KINDS = ("sine", "constant")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The rig's limits (inf: none); stroke and tension as (low, high)."""
+
+    jerk: float = math.inf
+    acceleration: float = math.inf
+    velocity: float = math.inf
+    stroke: tuple = (-math.inf, math.inf)
+    tension: tuple = (0.0, math.inf)
+    residual: float = math.inf
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A validated goal; ``target`` and ``start`` map actuator names to profiles."""
+
+    name: str
+    t_s: float
+    target: dict
+    start: dict
+    limits: Limits
+    weights: dict
+    free: tuple | None = None
+    description: str = ""
+    inner: dict = field(default_factory=lambda: dict(INNER_KEYS))
+    intervals: int = 40
+    substeps: int = 6
+    solver: dict = field(default_factory=lambda: dict(SOLVER_KEYS))
+    free_start: bool = False
+
+
+def _goals_dir():
+    return resources.files(__package__) / "goals"
+
+
+def list_goals() -> list[str]:
+    """Names of the shipped goals."""
+    return sorted(p.name[:-5] for p in _goals_dir().iterdir() if p.name.endswith(".toml"))
+
+
+def load_goal(name_or_path: str | Path) -> Goal:
+    """A shipped goal by name, or a goal TOML file."""
+    text = str(name_or_path)
+    if text in list_goals() and not Path(text).is_file():
+        return goal_from_dict(_parse((_goals_dir() / f"{text}.toml").read_text(), f"goal {text!r}"), name=text)
+    if Path(text).is_file():
+        return goal_from_dict(_parse(Path(text).read_text(encoding="utf-8"), f"goal file {text!r}"), Path(text).stem)
+    close = difflib.get_close_matches(text, list_goals(), n=2)
+    hint = f"; did you mean {' or '.join(map(repr, close))}?" if close else ""
+    raise ScenarioError(f"--goal {text!r}: no such goal file or shipped goal{hint} Shipped: {', '.join(list_goals())}")
+
+
+def _parse(text: str, where: str) -> dict:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{where}: invalid TOML ({exc})") from None
+
+
+def goal_from_dict(raw: Mapping, name: str = "goal") -> Goal:
+    """Validate a goal table (see the module docstring for its keys)."""
+    raw = dict(check_table("goal", raw))
+    check_keys("", raw, TOP_KEYS)
+    t_s = check_number("t_s", raw.get("t_s", 2.0), low=0.0, low_open=True)
+    free = raw.get("free")
+    if free is not None:
+        check_type("free", free, list, "a list of actuator names")
+        for k, f in enumerate(free):
+            check_string(f"free[{k}]", f)
+        free = tuple(free)
+    weights = _section(raw, "objective", dict.fromkeys(OBJECTIVES, 0.0) | {"residual": 1.0})
+    for key, w in weights.items():
+        check_number(f"objective.{key}", w, low=0.0)
+    if not any(weights.values()):
+        raise ScenarioError(f"objective: every weight is 0; give one of {', '.join(OBJECTIVES)} a positive weight")
+    solver = _section(raw, "solver", SOLVER_KEYS)
+    check_integer("solver.max_iter", solver["max_iter"])
+    check_number("solver.tol", solver["tol"], low=0.0, low_open=True)
+    check_choice("solver.hessian", solver["hessian"], ("exact", "limited-memory"))
+    tr = _section(raw, "transcription", TRANSCRIPTION_KEYS)
+    inner = _section(raw, "inner", INNER_KEYS)
+    return Goal(
+        name=check_string("name", raw.get("name", name)),
+        description=check_string("description", raw.get("description", "")),
+        t_s=t_s,
+        target=_motions(raw, "target"),
+        start=_motions(raw, "start"),
+        limits=_limits(check_table("limits", raw.get("limits", {}))),
+        weights={k: float(v) for k, v in weights.items()},
+        free=free,
+        inner=inner,
+        intervals=check_integer("transcription.intervals", tr["intervals"], low=2),
+        substeps=check_integer("transcription.substeps", tr["substeps"], low=1),
+        solver=solver,
+        free_start=check_boolean("free_start", raw.get("free_start", False)),
+    )
+
+
+def _section(raw: Mapping, name: str, defaults: Mapping) -> dict:
+    table = check_table(name, raw.get(name, {}))
+    check_keys(name, table, defaults)
+    return {**defaults, **table}
+
+
+def _motions(raw: Mapping, section: str) -> dict[str, Profile]:
+    table = check_table(section, raw.get(section, {}))
+    out = {}
+    for act, cfg in table.items():
+        key = f"{section}.{act}"
+        kind = check_table(key, cfg).get("kind")
+        check_choice(f"{key}.kind", kind, STEADY_KINDS)
+        out[act] = profile_from_config(cfg, key_prefix=key)
+    return out
+
+
+def _limits(table: Mapping) -> Limits:
+    check_keys("limits", table, LIMIT_KEYS)
+    out = {}
+    for key in ("jerk", "acceleration", "velocity", "residual"):
+        if key in table:
+            out[key] = check_number(f"limits.{key}", table[key], low=0.0, low_open=True)
+    for key in ("stroke", "tension"):
+        if key in table:
+            pair = check_type(f"limits.{key}", table[key], list, "a list [low, high]")
+            if len(pair) != 2:
+                raise ScenarioError(f"limits.{key} = {pair!r}: expected two numbers [low, high]")
+            lo, hi = (check_number(f"limits.{key}[{k}]", x) for k, x in enumerate(pair))
+            if lo >= hi:
+                raise ScenarioError(f"limits.{key} = {pair!r}: low must be below high")
+            out[key] = (lo, hi)
+    if "tension" in out and out["tension"][0] < 0:
+        raise ScenarioError(f"limits.tension = {list(out['tension'])!r}: T_min must be >= 0 (a cable is never slack)")
+    return Limits(**out)

@@ -1,0 +1,324 @@
+"""The motion-design driver: a scenario and a goal in, the optimal start-up motion and its replay out.
+
+:class:`Optimization` checks the goal against the scenario and the actuators'
+own limits before any model is built (:mod:`cableswing.analysis.actuator_chain`),
+builds the inner model (the condensed model, :mod:`cableswing.analysis.motion_plant`),
+finds the target's steady periodic swing, and solves the optimal control
+problem (:mod:`cableswing.analysis.motion_ocp`). The result writes the motion
+as ``spliced`` profiles (CSV of t, l, v, a per free actuator), ``optimized.toml``
+(a scenario that ``cableswing simulate`` replays), the comparison plots and
+``optimize.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .analysis.actuator_chain import ChainLimits, binding_limits, shortest_time, solve_chain
+from .analysis.motion_ocp import Problem, Solution, solve
+from .analysis.motion_plant import actuator_map, condensed_plant, periodic_orbit, rest_state
+from .config.cases import load_scenario
+from .config.checks import ScenarioError
+from .config.goals import Goal, load_goal
+from .config.scenario import Scenario
+from .core.model import load_model
+from .core.pipeline import simulate
+from .io.atomic import atomic_path
+from .io.optimization_figures import plot_versus_all
+from .io.result_folder import result_folder
+
+SCENARIO_FILE, REPORT_FILE = "optimized.toml", "optimize.json"
+
+
+def motion_function(profiles: list) -> ca.Function:
+    """t -> (l, v, a) per actuator of a list of profiles."""
+    t = ca.SX.sym("t")
+    l = ca.vertcat(*[ca.SX(p.position(t)) for p in profiles])
+    v = ca.jacobian(l, t)
+    return ca.Function("motion", [t], [l, v, ca.jacobian(v, t)])
+
+
+def steady_period(profiles: list, where: str) -> float:
+    """The common period of sine and constant motions (0: all constant); ScenarioError if they have none."""
+    freqs = {p.frequency for p in profiles if p.kind == "sine" and p.amplitude != 0}
+    if len(freqs) > 1:
+        raise ScenarioError(f"{where}: the sines have frequencies {sorted(freqs)} Hz; a steady swing needs one")
+    return 1.0 / freqs.pop() if freqs else 0.0
+
+
+def motion_extremes(p) -> dict:
+    """Largest |v|, |a|, |j| and the (low, high) of l of a sine or constant profile."""
+    if p.kind == "constant":
+        return {"stroke": (p.value, p.value), "velocity": 0.0, "acceleration": 0.0, "jerk": 0.0}
+    A, w = abs(p.amplitude), 2 * math.pi * p.frequency
+    return {"stroke": (p.offset - A, p.offset + A), "velocity": A * w, "acceleration": A * w**2, "jerk": A * w**3}
+
+
+class Optimization:
+    """The motion-design problem of ``goal`` (a Goal, a goal file or a shipped goal's name) on ``scenario``.
+
+    Examples
+    --------
+    >>> import cableswing as cs
+    >>> opt = cs.Optimization(cs.load_case("paper-swing"), goal="paper-swing-start")
+    >>> opt.goal.t_s, opt.free
+    (2.0, ['A'])
+    """
+
+    def __init__(self, scenario: Scenario, goal: Goal | str | Path):
+        self.goal = goal if isinstance(goal, Goal) else load_goal(goal)
+        self.scenario = scenario
+        self.names, _ = actuator_map(scenario)
+        self._check_names()
+        self.free = list(self.goal.free) if self.goal.free is not None else list(self.names)
+        self.targets = [self.goal.target.get(n) or self._hold(n) for n in self.names]
+        self.starts = [self.goal.start.get(n) for n in self.names]
+        self.limits = ChainLimits(**{k: getattr(self.goal.limits, k) for k in ("jerk", "acceleration", "velocity")})
+        self.limits = ChainLimits(**{**self.limits.__dict__, "stroke": self.goal.limits.stroke})
+        self.period = steady_period(self.targets, "target")
+        self.start_period = steady_period([p for p in self.starts if p is not None], "start")
+        self._check_motions()
+        self.s_start, self.s_join = self._actuator_states()
+        self.t_min = self._check_chain()
+
+    def _check_names(self) -> None:
+        g = self.goal
+        for section, names in (("target", g.target), ("start", g.start), ("free", g.free or ())):
+            for n in names:
+                if n not in self.names:
+                    raise ScenarioError(
+                        f"{section}.{n}: the scenario has no actuator {n!r} (actuators: {', '.join(self.names)})"
+                    )
+
+    def _hold(self, name: str):
+        from .config.profiles import ConstantProfile
+
+        start = self.goal.start.get(name)
+        value = start.position(0.0) if start is not None else self.scenario.actuation().profiles[name].position(0.0)
+        return ConstantProfile(float(value))
+
+    def _check_motions(self) -> None:
+        """The target and start motions themselves must keep the limits; a held actuator must stay held."""
+        lim = self.goal.limits
+        for section, motions in (("target", self.targets), ("start", self.starts)):
+            for name, p in zip(self.names, motions):
+                if p is None:
+                    continue
+                ext = motion_extremes(p)
+                lo, hi = ext["stroke"]
+                if lo < lim.stroke[0] or hi > lim.stroke[1]:
+                    key = "amplitude" if p.kind == "sine" else "value"
+                    raise ScenarioError(
+                        f"{section}.{name}.{key}: the motion spans l in [{lo:g}, {hi:g}] m, beyond limits.stroke = "
+                        f"[{lim.stroke[0]:g}, {lim.stroke[1]:g}] m"
+                    )
+                for key in ("velocity", "acceleration", "jerk"):
+                    if ext[key] > getattr(lim, key) * (1 + 1e-12):
+                        raise ScenarioError(
+                            f"{section}.{name}: its steady motion needs {key} {ext[key]:.4g}, beyond "
+                            f"limits.{key} = {getattr(lim, key):g}"
+                        )
+        for name, tgt in zip(self.names, self.targets):
+            if name not in self.free and motion_extremes(tgt)["velocity"] > 0:
+                raise ScenarioError(f"free: actuator {name!r} is not free but its target moves; add it to free")
+
+    def _actuator_states(self) -> tuple[np.ndarray, np.ndarray]:
+        start = []
+        for name, p in zip(self.names, self.starts):
+            if p is None:
+                l0 = float(self.scenario.actuation().profiles[name].position(0.0))
+                start.append([l0, 0.0, 0.0])
+            else:
+                start.append([float(x) for x in p.function()(0.0)])
+        join = [[float(x) for x in p.function()(0.0)] for p in self.targets]
+        return np.array(start), np.array(join)
+
+    def _check_chain(self) -> float:
+        """Each free actuator must reach its target within the limits by t_s; the shortest such t_s."""
+        g, N, t_min = self.goal, self.goal.intervals, 0.0
+        for i, name in enumerate(self.names):
+            s0, s1 = self.s_start[i], self.s_join[i]
+            if name not in self.free:
+                if not np.allclose(s0, s1):
+                    raise ScenarioError(f"free: actuator {name!r} is held but must move from {s0[0]} to {s1[0]} m")
+                continue
+            if solve_chain(s0, s1, g.t_s, N, self.limits) is None:
+                binding = binding_limits(s0, s1, g.t_s, N, self.limits)
+                t_need = shortest_time(s0, s1, N, self.limits, 100.0 * g.t_s)
+                if t_need is not None:
+                    raise ScenarioError(
+                        f"t_s = {g.t_s:g} s is too short for the limits ({', '.join(f'limits.{b}' for b in binding)}"
+                        f" binding): actuator {name} needs at least {t_need:.4g} s to reach its target"
+                    )
+                raise ScenarioError(
+                    f"limits: no motion of actuator {name} within them reaches its target; the binding limit: "
+                    f"{', '.join(f'limits.{b}' for b in binding) or 'several together'}"
+                )
+            t_min = max(t_min, shortest_time(s0, s1, N, self.limits, g.t_s))
+        return t_min
+
+    def inner_scenario(self) -> Scenario:
+        """The scenario on the inner model (condensed, the goal's basis and n)."""
+        return self.scenario.replace(reduction="condensed", **self.goal.inner)
+
+    def run(self) -> OptimizationResult:
+        """Build the inner model, find the steady swing, solve; the result replays and saves itself."""
+        wall0 = time.perf_counter()
+        sc = self.inner_scenario()
+        model = load_model(**sc.model_spec())
+        plant = condensed_plant(sc, model, self.s_join[:, 0])
+        x_join = self._orbit(sc, model, plant, self.targets, self.period, self.s_join)
+        if any(p is not None for p in self.starts):
+            starts = [p or t for p, t in zip(self.starts, self.targets)]
+            x_start = self._orbit(sc, model, plant, starts, self.start_period, self.s_start)
+        else:
+            x_start = rest_state(sc, model, self.s_start[:, 0])
+        g = self.goal
+        pb = Problem(
+            plant=plant,
+            x_start=x_start,
+            s_start=self.s_start,
+            x_join=x_join,
+            s_join=self.s_join,
+            t_s=g.t_s,
+            free=[self.names.index(n) for n in self.free],
+            limits=[self.limits] * len(self.names),
+            tension=g.limits.tension,
+            weights=g.weights,
+            t_min=self.t_min,
+            residual_max=g.limits.residual,
+            intervals=g.intervals,
+            substeps=g.substeps,
+            max_iter=g.solver["max_iter"],
+            tol=g.solver["tol"],
+            hessian=g.solver["hessian"],
+            free_start=g.free_start,
+        )
+        guess = np.array(
+            [
+                solve_chain(self.s_start[i], self.s_join[i], g.t_s, g.intervals, self.limits)
+                if n in self.free
+                else np.zeros(g.intervals)
+                for i, n in enumerate(self.names)
+            ]
+        )
+        sol = solve(pb, guess)
+        return OptimizationResult(self, sc, pb, sol, time.perf_counter() - wall0)
+
+    @staticmethod
+    def _orbit(sc, model, plant, profiles, period, s_at0) -> np.ndarray:
+        """The state at phase 0 of the steady motion of ``profiles``: the rest state if they are all constant."""
+        if period == 0:
+            return rest_state(sc, model, s_at0[:, 0])
+        return periodic_orbit(plant, motion_function(profiles), period, plant.x_static)
+
+
+class OptimizationResult:
+    """The optimum (``solution``), its problem, and the replays: :meth:`report`, :meth:`save`."""
+
+    def __init__(self, opt: Optimization, inner: Scenario, problem: Problem, solution: Solution, wall: float):
+        self.optimization, self.inner, self.problem, self.solution, self.wall_s = opt, inner, problem, solution, wall
+
+    def scenario_table(self, files: dict[str, str]) -> dict:
+        """The optimized scenario as a table; ``files`` maps each free actuator to its CSV (relative names)."""
+        opt = self.optimization
+        raw = self.inner.to_dict()
+        raw["name"] = f"{opt.scenario.name}-{opt.goal.name}"
+        raw["description"] = f"the optimum of goal {opt.goal.name!r} on {opt.scenario.name}"
+        raw["output"]["dir"] = f"results/{raw['name']}"
+        for name, tgt in zip(opt.names, opt.targets):
+            cables = raw["actuators"][name]["cables"]
+            if name in files:
+                raw["actuators"][name] = {
+                    "cables": cables,
+                    "kind": "spliced",
+                    "file": files[name],
+                    "after": tgt.config(),
+                }
+            else:
+                raw["actuators"][name] = {"cables": cables, **tgt.config()}
+        return raw
+
+    def write_motion(self, folder: Path) -> Scenario:
+        """The CSV files and optimized.toml into ``folder``; the scenario loaded back from them."""
+        import tomli_w
+
+        sol, files = self.solution, {}
+        for name in self.optimization.free:
+            i = self.optimization.names.index(name)
+            files[name] = f"motion_{name}.csv"
+            with atomic_path(folder / files[name]) as tmp:
+                rows = ["t,l,v,a"] + [
+                    ",".join(repr(float(x)) for x in (t, *sol.s[k, i])) for k, t in enumerate(sol.times)
+                ]
+                tmp.write_text("\n".join(rows) + "\n")
+        with atomic_path(folder / SCENARIO_FILE) as tmp:
+            tmp.write_text(tomli_w.dumps(self.scenario_table(files)))
+        return load_scenario(folder / SCENARIO_FILE)
+
+    def report(self, replay, reference) -> dict:
+        """optimize.json: objective, terms, solver facts, margins and the replays' tension bands."""
+        sol, pb, opt = self.solution, self.problem, self.optimization
+        lim = opt.goal.limits
+        t = replay.time.values
+        after = t >= sol.t_s
+        ten = replay.tension.values
+        node = np.array([np.interp(sol.times, t, ten[:, c]) for c in range(ten.shape[1])]).T
+        return {
+            "goal": opt.goal.name,
+            "scenario": opt.scenario.name,
+            "inner_model": self.inner.model_spec(),
+            "t_s": sol.t_s,
+            "objective": sol.objective,
+            "terms": sol.terms,
+            "weights": pb.weights,
+            "residual_energy_J": sol.residual_J,
+            "start_gap_energy_J": pb.energy_scale(),
+            "solver": {"status": sol.status, "success": sol.success, "iterations": sol.iterations},
+            "ipopt_wall_s": sol.wall_s,
+            "wall_s": self.wall_s,
+            "margins": {
+                "jerk_m_s3": lim.jerk - float(np.abs(sol.jerk[:, [opt.names.index(n) for n in opt.free]]).max()),
+                "acceleration_m_s2": lim.acceleration - float(np.abs(replay.v.differentiate("time").values).max()),
+                "velocity_m_s": lim.velocity - float(np.abs(replay.v.values).max()),
+                "stroke_low_m": float(replay.l.values.min()) - lim.stroke[0],
+                "stroke_high_m": lim.stroke[1] - float(replay.l.values.max()),
+                "tension_low_N": float(ten.min()) - lim.tension[0],
+                "tension_high_N": lim.tension[1] - float(ten.max()),
+            },
+            "replay": {
+                "t_end": float(t[-1]),
+                "tension_min_N": ten.min(0).tolist(),
+                "tension_max_N": ten.max(0).tolist(),
+                "tension_min_after_t_s_N": ten[after].min(0).tolist(),
+                "tension_max_after_t_s_N": ten[after].max(0).tolist(),
+                "node_tension_difference_N": float(np.abs(node - sol.tension).max()),
+            },
+            "reference": {
+                "tension_min_N": reference.tension.values.min(0).tolist(),
+                "tension_max_N": reference.tension.values.max(0).tolist(),
+            },
+        }
+
+    def save(self, folder: str | Path, plots: bool = True) -> dict:
+        """The motion, optimized.toml, the plots and optimize.json as one folder; returns the report."""
+        with result_folder(Path(folder)) as tmp:
+            report = self.write(tmp, plots)
+        return report
+
+    def write(self, folder: Path, plots: bool = True) -> dict:
+        sc = self.write_motion(folder)
+        replay = simulate(sc)
+        reference = simulate(self.inner)
+        if plots:
+            plot_versus_all({"optimum": replay, f"{self.optimization.scenario.name} profile": reference}, folder)
+        report = self.report(replay, reference)
+        with atomic_path(folder / REPORT_FILE) as tmp:
+            tmp.write_text(json.dumps(report, indent=1))
+        return report
