@@ -1,0 +1,145 @@
+"""Motion design: an optimum known in closed form, the replay of an exported optimum, and refused goals."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import casadi as ca
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+import cableswing as cs
+from cableswing.analysis.actuator_chain import ChainLimits, solve_chain
+from cableswing.analysis.motion_ocp import OptimizationError, Problem, interval_function, simulate_intervals, solve
+from cableswing.analysis.motion_plant import Plant
+from cableswing.config.checks import ProfileError, ScenarioError
+from cableswing.config.goals import goal_from_dict
+from cableswing.config.profiles import SplicedProfile
+
+OMEGA, K = 2 * math.pi * 1.3, 1.0e4  # the single mode: 1.3 Hz, spring stiffness N/m (unit mass)
+
+
+def single_mode() -> Plant:
+    """x'' = -omega^2 (x - l): a unit mass on a spring whose other end the actuator moves; tension k (l - x) + 1e3."""
+    x, l, v, a = ca.SX.sym("x", 2), ca.SX.sym("l", 1), ca.SX.sym("v", 1), ca.SX.sym("a", 1)
+    ins = [x, l, v, a]
+    ode = ca.Function("ode", ins, [ca.vertcat(x[1], -(OMEGA**2) * (x[0] - l))])
+    tension = ca.Function("tension", ins, [1e3 + K * (l - x[0])])
+    W = np.diag([OMEGA**2, 1.0])  # 1/2 dx^T W dx = the oscillation's energy (unit mass)
+    A = np.array([[0.0, 1.0], [-(OMEGA**2), 0.0]])
+    return Plant(ode, tension, tension, W, A, np.zeros(2), ("x", "x_dot"), 1)
+
+
+def exact_end_state(jerk: np.ndarray, T: float) -> np.ndarray:
+    """The oscillator's state at T under the piecewise-constant jerks, from rest: exact (matrix exponential)."""
+    # state (x, x_dot, l, v, a), input the jerk: exact zero-order-hold discretisation
+    Ac = np.zeros((6, 6))
+    Ac[0, 1], Ac[1, 0], Ac[1, 2] = 1.0, -(OMEGA**2), OMEGA**2
+    Ac[2, 3], Ac[3, 4], Ac[4, 5] = 1.0, 1.0, 1.0
+    Phi = expm(Ac * T / len(jerk))
+    z = np.zeros(6)
+    for j in jerk:
+        z = Phi @ np.concatenate([z[:5], [j]])
+    return z[:5]
+
+
+def rest_to_rest(D=0.1, T=1.7, N=24, jerk=50.0) -> Problem:
+    s0, s1 = np.zeros((1, 3)), np.array([[D, 0.0, 0.0]])
+    lim = ChainLimits(jerk=jerk)
+    return Problem(
+        single_mode(), np.zeros(2), s0, np.array([D, 0.0]), s1, T, [0], [lim], intervals=N, substeps=8, tol=1e-12
+    )
+
+
+def test_rest_to_rest_single_mode_leaves_no_residual_energy():
+    pb = rest_to_rest()
+    guess = solve_chain(pb.s_start[0], pb.s_join[0], pb.t_s, pb.intervals, pb.limits[0])[None, :]
+    naive = exact_end_state(guess[0], pb.t_s)
+    naive_energy = pb.plant.energy(naive[:2] - pb.x_join)
+    assert naive_energy > 1e-3 * pb.energy_scale()  # the least-norm jerk rings: the test can fail
+    sol = solve(pb, guess)
+    assert sol.success
+    exact = exact_end_state(sol.jerk[:, 0], pb.t_s)
+    np.testing.assert_allclose(exact[2:], [0.1, 0.0, 0.0], atol=1e-12)  # the target reached, l v a
+    # the exact residual energy, not the transcription's: RK4 at h = T / 192 errs by ~1e-8 of the motion
+    assert pb.plant.energy(exact[:2] - pb.x_join) < 1e-8 * naive_energy
+    assert np.abs(sol.jerk).max() <= 50.0 * (1 + 1e-9)
+
+
+def test_infeasible_tension_limits_report_ipopt_status():
+    pb = rest_to_rest()
+    pb.tension = (999.0, 1001.0)  # a 0.1 m move needs k * (l - x) ~ 1 kN of spring force
+    guess = solve_chain(pb.s_start[0], pb.s_join[0], pb.t_s, pb.intervals, pb.limits[0])[None, :]
+    with pytest.raises(OptimizationError, match="status 'Infeasible_Problem_Detected'"):
+        solve(pb, guess)
+
+
+def start_goal(**changes) -> dict:
+    raw = {
+        "t_s": 2.0,
+        "free": ["A"],
+        "target": {"A": {"kind": "sine", "amplitude": 0.2, "frequency": 0.1}, "B": {"kind": "constant"}},
+        "limits": {"jerk": 2.0, "stroke": [-0.3, 0.3]},
+        "transcription": {"intervals": 10, "substeps": 4},
+    }
+    for key, value in changes.items():
+        section, _, sub = key.partition(".")
+        if sub:
+            raw.setdefault(section, {})[sub] = value
+        else:
+            raw[section] = value
+    return raw
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"t_s": 0.5, "limits.jerk": 0.5}, r"t_s = 0.5 s is too short for the limits \(limits.jerk binding\)"),
+        ({"limits.stroke": [-0.1, 0.1]}, r"target.A.amplitude: the motion spans l in \[-0.2, 0.2\] m, beyond"),
+        ({"limits.velocity": 0.05}, r"target.A: its steady motion needs velocity 0.1257, beyond limits.velocity"),
+        ({"target": {"C": {"kind": "constant"}}}, r"target.C: the scenario has no actuator 'C'"),
+        ({"limts": {}}, r"unknown key 'limts'; did you mean 'limits'"),
+        ({"target": {"A": {"kind": "paper"}}}, r"target.A.kind = 'paper'.*allowed values are 'sine', 'constant'"),
+        ({"limits.tension": [-1.0, 5e4]}, r"limits.tension = \[-1.0, 50000.0\]: T_min must be >= 0"),
+        ({"objective": {"residual": 0.0}}, r"objective: every weight is 0"),
+    ],
+)
+def test_bad_goals_are_refused_before_work(changes, message):
+    with pytest.raises(ScenarioError, match=message):
+        cs.Optimization(cs.load_case("paper-swing"), goal=goal_from_dict(start_goal(**changes)))
+
+
+def test_cli_names_an_unknown_goal():
+    argv = [sys.executable, "-m", "cableswing.cli", "optimize", "--goal", "paper-swing-strat"]
+    r = subprocess.run(argv, capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "did you mean 'paper-swing-start'" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_spliced_profile_refuses_rows_that_are_not_one_motion():
+    with pytest.raises(ProfileError, match="row 3: l, v do not follow"):
+        SplicedProfile(t=(0.0, 1.0), l=(0.0, 0.2), v=(0.0, 0.5), a=(0.0, 1.0), after={"kind": "constant", "value": 0.2})
+
+
+def test_exported_optimum_replays_the_optimisers_tensions(tmp_path):
+    sc = cs.load_case("paper-swing").replace(t_end=4.0, rtol=1e-10, atol=1e-13)
+    opt = cs.Optimization(sc, goal=goal_from_dict(start_goal()))
+    res = opt.run()
+    sol, pb = res.solution, res.problem
+    assert sol.success and sol.residual_J < 1e-6 * pb.energy_scale()
+    # the transcription's own error: RK4 at h against h / 2 on the optimum's jerks (Richardson: 16/15 of it)
+    F2 = interval_function(pb.plant, pb.plant.n_act, 2 * pb.substeps)
+    S = sol.s.reshape(len(sol.times), -1).T
+    X2 = simulate_intervals(F2, pb.x_start, S, sol.jerk.T, sol.t_s / pb.intervals)
+    ten2 = np.array([np.asarray(pb.plant.tension(X2[:, k], *sol.s[k].T)).ravel() for k in range(len(sol.times))])
+    rk_error = 16 / 15 * np.abs(ten2 - sol.tension).max()
+    report = res.save(tmp_path / "opt", plots=False)
+    assert (tmp_path / "opt" / "optimized.toml").is_file()
+    assert report["replay"]["node_tension_difference_N"] <= 1.5 * rk_error + 1e-3
+    # the replay is the normal simulate path on the written scenario
+    replay = cs.Simulation(cs.load_scenario(tmp_path / "opt" / "optimized.toml")).run().ds
+    assert json.loads(replay.attrs["actuation"])["actuators"]["A"]["kind"] == "spliced"
