@@ -64,7 +64,7 @@ LIMIT_KEYS = ("jerk", "acceleration", "velocity", "stroke", "tension", "residual
 OBJECTIVES = ("residual", "peak_tension", "tension_range", "time")
 INNER_KEYS = {"basis": "enriched", "n": 1}
 TRANSCRIPTION_KEYS = {"intervals": 40, "substeps": 6}
-SOLVER_KEYS = {"max_iter": 300, "tol": 1e-8, "hessian": "limited-memory"}
+SOLVER_KEYS = {"max_iter": 300, "tol": 1e-8, "hessian": "exact"}
 #: target and start motions: the steady, periodic kinds
 STEADY_KINDS = ("sine", "constant")
 
