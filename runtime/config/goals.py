@@ -29,10 +29,11 @@ True
 >>> g = load_goal("paper-swing-start")
 >>> g.t_s, g.limits.jerk, g.weights["residual"]
 (2.0, 2.0, 1.0)
->>> goal_from_dict({"t_s": 2.0, "limts": {}})
-Traceback (most recent call last):
-...
-cableswing.config.checks.ScenarioError: unknown key 'limts'; did you mean 'limits'? Allowed: ...
+>>> try:
+...     goal_from_dict({"t_s": 2.0, "limts": {}})
+... except ScenarioError as exc:
+...     print(str(exc)[:44])
+unknown key 'limts'; did you mean 'limits'?
 """
 
 from __future__ import annotations
