@@ -143,3 +143,10 @@ def test_exported_optimum_replays_the_optimisers_tensions(tmp_path):
     # the replay is the normal simulate path on the written scenario
     replay = cs.Simulation(cs.load_scenario(tmp_path / "opt" / "optimized.toml")).run().ds
     assert json.loads(replay.attrs["actuation"])["actuators"]["A"]["kind"] == "spliced"
+
+
+@pytest.mark.parametrize("name", cs.list_goals())
+def test_shipped_goals_pass_their_checks_on_paper_swing(name):
+    opt = cs.Optimization(cs.load_case("paper-swing"), goal=name)
+    # the shortest start the actuators' limits alone allow is below the goal's t_s
+    assert 0 < opt.t_min <= opt.goal.t_s
