@@ -41,8 +41,9 @@ def main() -> None:
         tilt = np.abs(residual(t[after], ds.alpha.values[after], args.frequency)).max()
         bounce = np.abs(residual(t[after], ds.z.values[after], args.frequency)).max()
         print(path)
-        print("  tension kN per cable: " + ", ".join(f"{a / 1e3:.3f}-{b / 1e3:.3f}" for a, b in zip(ten.min(0), ten.max(0))))
-        print(f"  residual tilt {np.degrees(tilt):.3e} deg, residual bounce {bounce * 1e3:.3e} mm (t >= {args.t_from:g} s)")
+        bands = ", ".join(f"{a / 1e3:.3f}-{b / 1e3:.3f}" for a, b in zip(ten.min(0), ten.max(0)))
+        print(f"  tension kN per cable: {bands}")
+        print(f"  residual tilt {np.degrees(tilt):.3e} deg, bounce {bounce * 1e3:.3e} mm (t >= {args.t_from:g} s)")
         print(f"  peak actuator force {np.abs(ds.actuator_force.values).max() / 1e3:.3f} kN")
 
 
