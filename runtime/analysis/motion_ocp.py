@@ -199,7 +199,7 @@ def _start_constraints(pb: Problem, opti: ca.Opti, S, X, Xi, scale) -> None:
 def _objective_terms(pb: Problem, opti: ca.Opti, x_end, lam, T):
     """The objective's terms as expressions; ``T_ref`` the static tension scale."""
     dx = x_end - ca.DM(pb.x_join)
-    T_ref = float(np.max(np.abs(pb.plant.tension(pb.x_start, *pb.s_start.T))))
+    T_ref = float(np.max(np.abs(np.asarray(pb.plant.tension(pb.x_start, *pb.s_start.T)))))
     terms = {"residual": 0.5 * ca.bilin(ca.DM(pb.plant.W), dx, dx) / pb.energy_scale()}
     if pb.weights.get("peak_tension", 0) > 0 or pb.weights.get("tension_range", 0) > 0:
         hi, lo = opti.variable(), opti.variable()
