@@ -148,9 +148,10 @@ class Optimization:
                 if not np.allclose(s0, s1):
                     raise ScenarioError(f"free: actuator {name!r} is held but must move from {s0[0]} to {s1[0]} m")
                 continue
-            if solve_chain(s0, s1, g.t_s, N, self.limits) is None:
-                binding = binding_limits(s0, s1, g.t_s, N, self.limits)
-                t_need = shortest_time(s0, s1, N, self.limits, 100.0 * g.t_s)
+            free_l0 = g.free_start
+            if solve_chain(s0, s1, g.t_s, N, self.limits, free_l0) is None:
+                binding = binding_limits(s0, s1, g.t_s, N, self.limits, free_l0)
+                t_need = shortest_time(s0, s1, N, self.limits, 100.0 * g.t_s, free_l0)
                 if t_need is not None:
                     raise ScenarioError(
                         f"t_s = {g.t_s:g} s is too short for the limits ({', '.join(f'limits.{b}' for b in binding)}"
@@ -160,7 +161,7 @@ class Optimization:
                     f"limits: no motion of actuator {name} within them reaches its target; the binding limit: "
                     f"{', '.join(f'limits.{b}' for b in binding) or 'several together'}"
                 )
-            t_min = max(t_min, shortest_time(s0, s1, N, self.limits, g.t_s))
+            t_min = max(t_min, shortest_time(s0, s1, N, self.limits, g.t_s, free_l0))
         return t_min
 
     def inner_scenario(self) -> Scenario:

@@ -13,7 +13,7 @@ import pytest
 from scipy.linalg import expm
 
 import cableswing as cs
-from cableswing.analysis.actuator_chain import ChainLimits, solve_chain
+from cableswing.analysis.actuator_chain import ChainLimits, shortest_time, solve_chain
 from cableswing.analysis.motion_ocp import OptimizationError, Problem, interval_function, simulate_intervals, solve
 from cableswing.analysis.motion_plant import Plant
 from cableswing.config.checks import ProfileError, ScenarioError
@@ -150,3 +150,12 @@ def test_shipped_goals_pass_their_checks_on_paper_swing(name):
     opt = cs.Optimization(cs.load_case("paper-swing"), goal=name)
     # the shortest start the actuators' limits alone allow is below the goal's t_s
     assert 0 < opt.t_min <= opt.goal.t_s
+
+
+@pytest.mark.parametrize("jerk", [2.0, 0.5])
+def test_shortest_start_from_a_free_position_is_bang_bang(jerk):
+    # from rest anywhere to (v, a) = (V, 0): jerk +J then -J for T/2 each, V = J (T/2)^2, so T = 2 sqrt(V / J)
+    V = 0.2 * 2 * math.pi * 0.1
+    lim = ChainLimits(jerk=jerk, stroke=(-0.3, 0.3))
+    T = shortest_time([0.0, 0.0, 0.0], [0.0, V, 0.0], 30, lim, 10.0, free_l0=True, rel=1e-5)
+    assert T == pytest.approx(2 * math.sqrt(V / jerk), rel=1e-4)

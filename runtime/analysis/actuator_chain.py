@@ -67,21 +67,31 @@ def node_matrices(N: int, h: float) -> tuple[np.ndarray, np.ndarray]:
     return E, G
 
 
-def solve_chain(s0, s1, T: float, N: int, lim: ChainLimits):
+def solve_chain(s0, s1, T: float, N: int, lim: ChainLimits, free_l0: bool = False):
     """Jerks (N,) from s0 to s1 in time T within ``lim``, or None if there are none.
 
     The least-norm jerks reaching s1 (a smooth start) when they keep the limits, else a vertex of the
-    feasible set (HiGHS's linear program).
+    feasible set (HiGHS's linear program). ``free_l0``: the start position is free within the stroke.
     """
     from scipy.optimize import linprog
 
     h = T / N
     E, G = node_matrices(N, h)
-    s0, s1 = np.asarray(s0, float), np.asarray(s1, float)
+    s0, s1 = np.asarray(s0, float).copy(), np.asarray(s1, float)
+    if free_l0:  # l enters every l row with coefficient 1: add it as a last column of G
+        G = np.concatenate([G, E[:, :, :1]], axis=2)
+        s0[0] = 0.0
     b = s1 - E[N] @ s0
     j = np.linalg.lstsq(G[N], b, rcond=None)[0]
-    if _within(node_states(s0, j, h), j, lim):
+    start = np.concatenate([[j[-1]], s0[1:]]) if free_l0 else s0
+    j = j[:N]
+    if _within(node_states(start, j, h), j, lim):
         return j
+    return _chain_lp(s0, E, G, b, N, lim, linprog, free_l0)
+
+
+def _chain_lp(s0, E, G, b, N, lim, linprog, free_l0):
+    """The chain's limits as HiGHS's linear program: the jerks (N,) of a vertex, or None if infeasible."""
     rows, rhs = [], []
     bounds = ((2, -lim.acceleration, lim.acceleration), (1, -lim.velocity, lim.velocity), (0, *lim.stroke))
     for col, lo, hi in bounds:
@@ -91,16 +101,18 @@ def solve_chain(s0, s1, T: float, N: int, lim: ChainLimits):
                 rows.append(G[k][col]), rhs.append(hi - s_fixed)
             if np.isfinite(lo):
                 rows.append(-G[k][col]), rhs.append(s_fixed - lo)
+    bounds = [(-lim.jerk, lim.jerk) if np.isfinite(lim.jerk) else (None, None)] * N
+    bounds += [tuple(x if np.isfinite(x) else None for x in lim.stroke)] if free_l0 else []
     res = linprog(
-        np.zeros(N),
+        np.zeros(G.shape[2]),
         A_ub=np.array(rows) if rows else None,
         b_ub=np.array(rhs) if rows else None,
         A_eq=G[N],
         b_eq=b,
-        bounds=[(-lim.jerk, lim.jerk) if np.isfinite(lim.jerk) else (None, None)] * N,
+        bounds=bounds,
         method="highs",
     )
-    return res.x if res.status == 0 else None
+    return res.x[:N] if res.status == 0 else None
 
 
 def _within(s: np.ndarray, j: np.ndarray, lim: ChainLimits, rtol: float = 1e-9) -> bool:
@@ -116,17 +128,17 @@ def _within(s: np.ndarray, j: np.ndarray, lim: ChainLimits, rtol: float = 1e-9) 
     )
 
 
-def binding_limits(s0, s1, T: float, N: int, lim: ChainLimits) -> list[str]:
+def binding_limits(s0, s1, T: float, N: int, lim: ChainLimits, free_l0: bool = False) -> list[str]:
     """The limits whose removal alone makes the chain problem feasible (empty: none alone suffices)."""
-    return [name for name in LIMITS if solve_chain(s0, s1, T, N, lim.without(name)) is not None]
+    return [name for name in LIMITS if solve_chain(s0, s1, T, N, lim.without(name), free_l0) is not None]
 
 
-def shortest_time(s0, s1, N: int, lim: ChainLimits, T_high: float, rel: float = 1e-3) -> float | None:
+def shortest_time(s0, s1, N: int, lim: ChainLimits, T_high: float, free_l0: bool = False, rel: float = 1e-3):
     """The shortest T in (0, T_high] for which the chain problem is feasible, by bisection; None if none is."""
-    if solve_chain(s0, s1, T_high, N, lim) is None:
+    if solve_chain(s0, s1, T_high, N, lim, free_l0) is None:
         return None
     lo, hi = 0.0, T_high
     while hi - lo > rel * hi:
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if solve_chain(s0, s1, mid, N, lim) is not None else (mid, hi)
+        lo, hi = (lo, mid) if solve_chain(s0, s1, mid, N, lim, free_l0) is not None else (mid, hi)
     return hi
