@@ -34,6 +34,7 @@ from .io.optimization_figures import plot_versus_all
 from .io.result_folder import result_folder
 
 SCENARIO_FILE, REPORT_FILE = "optimized.toml", "optimize.json"
+STOP_NOTE = "; the start's swing is not replayed, so these tensions are not the stop's"
 
 
 def motion_function(profiles: list) -> ca.Function:
@@ -294,6 +295,7 @@ class OptimizationResult:
                 "tension_high_N": lim.tension[1] - float(ten.max()),
             },
             "replay": {
+                "note": "from rest at l(0), as every run starts" + (STOP_NOTE if opt.goal.start else ""),
                 "t_end": float(t[-1]),
                 "tension_min_N": ten.min(0).tolist(),
                 "tension_max_N": ten.max(0).tolist(),
