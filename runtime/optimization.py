@@ -34,6 +34,7 @@ from .io.optimization_figures import plot_versus_all
 from .io.result_folder import result_folder
 
 SCENARIO_FILE, REPORT_FILE = "optimized.toml", "optimize.json"
+STOP_NOTE = "; the start's swing is not replayed, so these tensions are not the stop's"
 
 
 def motion_function(profiles: list) -> ca.Function:
@@ -148,9 +149,10 @@ class Optimization:
                 if not np.allclose(s0, s1):
                     raise ScenarioError(f"free: actuator {name!r} is held but must move from {s0[0]} to {s1[0]} m")
                 continue
-            if solve_chain(s0, s1, g.t_s, N, self.limits) is None:
-                binding = binding_limits(s0, s1, g.t_s, N, self.limits)
-                t_need = shortest_time(s0, s1, N, self.limits, 100.0 * g.t_s)
+            free_l0 = g.free_start
+            if solve_chain(s0, s1, g.t_s, N, self.limits, free_l0) is None:
+                binding = binding_limits(s0, s1, g.t_s, N, self.limits, free_l0)
+                t_need = shortest_time(s0, s1, N, self.limits, 100.0 * g.t_s, free_l0)
                 if t_need is not None:
                     raise ScenarioError(
                         f"t_s = {g.t_s:g} s is too short for the limits ({', '.join(f'limits.{b}' for b in binding)}"
@@ -160,7 +162,7 @@ class Optimization:
                     f"limits: no motion of actuator {name} within them reaches its target; the binding limit: "
                     f"{', '.join(f'limits.{b}' for b in binding) or 'several together'}"
                 )
-            t_min = max(t_min, shortest_time(s0, s1, N, self.limits, g.t_s))
+            t_min = max(t_min, shortest_time(s0, s1, N, self.limits, g.t_s, free_l0))
         return t_min
 
     def inner_scenario(self) -> Scenario:
@@ -293,6 +295,7 @@ class OptimizationResult:
                 "tension_high_N": lim.tension[1] - float(ten.max()),
             },
             "replay": {
+                "note": "from rest at l(0), as every run starts" + (STOP_NOTE if opt.goal.start else ""),
                 "t_end": float(t[-1]),
                 "tension_min_N": ten.min(0).tolist(),
                 "tension_max_N": ten.max(0).tolist(),
