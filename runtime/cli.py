@@ -278,7 +278,8 @@ def cmd_study(args) -> int:
         )
         return 130
     _print_study(ds)
-    print(f"model: {_model_text(json.loads(ds.attrs['model']))}")
+    if "model" in ds.attrs:
+        print(f"model: {_model_text(json.loads(ds.attrs['model']))}")
     for name in (RESULT_FILE, PLOT_FILE):
         if (out / name).exists():
             print(f"wrote {out / name}")
