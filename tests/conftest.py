@@ -126,3 +126,13 @@ def large_models(request, models):
             return load_model(n, basis, constraint, root=folder)
 
     return get
+
+
+def stop_after(k):
+    """A study callback that interrupts (as Ctrl-C) once k runs are done."""
+
+    def callback(counts):
+        if counts["done"] >= k:
+            raise KeyboardInterrupt
+
+    return callback

@@ -21,6 +21,8 @@ from cableswing.analysis.outputs import OutputError, evaluate_outputs, expand_ou
 from cableswing.cli import main
 from cableswing.config.ranges import RangesError, StudyParameter, apply_sample, changes, load_ranges, parse_ranges
 
+from .conftest import stop_after
+
 
 @pytest.fixture(scope="module")
 def short():
@@ -294,18 +296,10 @@ def test_a_slack_cable_fails_its_run_and_the_study_goes_on(short, tmp_path):
 RANGES = {"m_c": {"relative": 0.1}, "amplitude": {"relative": 0.1}}
 
 
-def _stop_after(k):
-    def callback(counts):
-        if counts["done"] >= k:
-            raise KeyboardInterrupt
-
-    return callback
-
-
 def test_an_interrupted_study_resumes_to_the_uninterrupted_result(short, tmp_path):
     full = run_study(short, "sobol", RANGES, samples=2, out=tmp_path / "full", progress=False)
     with pytest.raises(KeyboardInterrupt):
-        run_study(short, "sobol", RANGES, samples=2, out=tmp_path / "cut", progress=False, callback=_stop_after(3))
+        run_study(short, "sobol", RANGES, samples=2, out=tmp_path / "cut", progress=False, callback=stop_after(3))
     cut = xr.load_dataset(tmp_path / "cut" / RESULT_FILE)
     assert (cut.status.values != PENDING).sum() == 3 and cut.attrs["n_done"] == 3
     with pytest.raises(StudyError, match="exists .3 of 8 runs done.: pass resume=True"):

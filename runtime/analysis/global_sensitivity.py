@@ -60,6 +60,7 @@ import xarray as xr
 
 from ..config.ranges import RangesError, StudyParameter, apply_sample, load_ranges, parse_ranges
 from ..config.scenario import Scenario
+from ..core.condensed_runs import CondensedRuns, structure_key
 from ..core.model import Model, load_model
 from ..core.pipeline import simulate
 from ..io.analysis_figures import plot_study_indices
@@ -167,19 +168,39 @@ def _model(n: int, basis: str, constraint: str, sheaves: tuple[int, ...]) -> Mod
     return load_model(n, basis, constraint, sheaves)
 
 
+#: the condensed runners of this process, by structure: a study's runs share one (see core.condensed_runs)
+RUNNERS: dict[tuple, CondensedRuns] = {}
+
+
+def _runner(model: Model, sc: Scenario) -> CondensedRuns:
+    key = structure_key(sc)
+    if key not in RUNNERS:
+        if len(RUNNERS) >= 4:
+            RUNNERS.pop(next(iter(RUNNERS)))
+        RUNNERS[key] = CondensedRuns(model, sc)
+    return RUNNERS[key]
+
+
 @dataclass(frozen=True)
 class SimulationEvaluator:
-    """Parameter set -> output values by one simulation of the scenario (picklable, for the workers)."""
+    """Parameter set -> output values by one simulation of the scenario (picklable, for the workers).
+
+    ``reuse``: a condensed scenario's runs share their integrators and output maps (:class:`CondensedRuns`),
+    built once per worker process; False runs every sample through :func:`simulate`, as one run would.
+    """
 
     scenario: Scenario
     parameters: tuple[StudyParameter, ...]
     outputs: tuple[str, ...]
+    reuse: bool = True
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         sc = apply_sample(self.scenario, self.parameters, x)
         spec = sc.model_spec()
-        ds = simulate(sc, model=_model(spec["n"], spec["basis"], spec["constraint"], spec["sheaves"]))
-        return evaluate_outputs(ds, self.outputs)
+        model = _model(spec["n"], spec["basis"], spec["constraint"], spec["sheaves"])
+        if self.reuse and sc.model.reduction == "condensed":
+            return evaluate_outputs(_runner(model, sc).run(sc), self.outputs)
+        return evaluate_outputs(simulate(sc, model=model), self.outputs)
 
 
 # ---------------------------------------------------------------------------

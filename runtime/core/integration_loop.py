@@ -114,12 +114,14 @@ def chunk_integrators(
     scheme: str | None = None,
     name: str = "chunk",
     extra: dict | None = None,
+    cache: dict | None = None,
 ) -> Iterator[tuple[float, np.ndarray, ca.Function]]:
     """(t0, local output times, integrator) per chunk; chunks of equal length share one integrator.
 
-    ``extra``: more CasADi integrator options, on top of :func:`integrator_options`.
+    ``extra``: more CasADi integrator options, on top of :func:`integrator_options`. ``cache``: a dict
+    that keeps the integrators for later calls with the same ``dae`` and options (many runs of one problem).
     """
-    cache: dict[tuple, ca.Function] = {}
+    cache = {} if cache is None else cache
     options = {**integrator_options(opts, kind, scheme), **(extra or {})}
     for t0, tout in segs:
         key = tuple(tout)
@@ -180,10 +182,11 @@ def run_chunks(
     restart=None,
     scheme: str | None = None,
     extra: dict | None = None,
+    cache: dict | None = None,
 ):
     """Integrate chunk by chunk; returns states (and, for the DAE, algebraic states) on the grid.
 
-    ``extra``: more integrator options (see :func:`chunk_integrators`).
+    ``extra``: more integrator options, ``cache`` integrators kept between calls (see :func:`chunk_integrators`).
 
     For the DAE, ``restart(t, x) -> (z, xdot)`` gives the consistent algebraic states and state
     derivatives at t. qdd and lam jump where the actuator acceleration does, so every chunk starts from
@@ -196,7 +199,7 @@ def run_chunks(
     zs = [restart(0.0, x)[0]] if restart else None
     steps, stats, wall = 0, {}, 0.0
     extra = extra or {}
-    for t0, tout, F in chunk_integrators(kind, dae, segs, opts, scheme, extra=extra):
+    for t0, tout, F in chunk_integrators(kind, dae, segs, opts, scheme, extra=extra, cache=cache):
         args = {"x0": x, "p": np.concatenate([p, [t0]])}
         xdot = None
         if restart:

@@ -1,0 +1,152 @@
+"""Many runs of one condensed scenario, everything that does not depend on the parameters built once.
+
+A study of the condensed model (``model.reduction = "condensed"``) runs the
+same equations thousands of times with other numbers: the model's parameter
+vector p, the static-response data c (:func:`condensed.condensation_data`)
+and the actuators' profile values (the amplitude, say). :class:`CondensedRuns`
+builds, once, what :func:`condensed.integrate_condensed` and
+:func:`result_dataset.build_dataset` build on every call: the CVODES
+integrators (their parameter input is (p, c, theta, t0), theta the profile
+values), the actuation as a function of (t, theta), and the output functions
+mapped over the output grid. A run then only evaluates: statics, c, the
+integration, the recovered tensions and u_end, and returns a small Dataset of
+what :mod:`cableswing.analysis.outputs` reads.
+
+Measured on paper-swing (paper basis, n = 10, eta = 1e-4 s), per run, on a
+loaded machine (ratios are what counts): the one-run path spends 19 % of its
+time integrating, the rest in building the integrator, the output and
+derived-quantity maps (each an SX graph over 2001 samples, rebuilt per run),
+repeating p and c over the grid and converting CasADi matrices; see
+benchmarks/study_bench.py for the numbers before and after.
+
+A runner is valid for every scenario with the same :func:`structure_key`:
+same model, solver options, output grid, break points and actuation kinds
+and cables; the numbers may differ. Profiles whose position cannot be
+written with symbolic fields keep their numbers in the key instead.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import xarray as xr
+
+from ..config.scenario import Scenario
+from .condensed import (
+    condensation_data,
+    condensed_functions,
+    condensed_scheme,
+    data_size,
+    pose_indices,
+    refuse_unless_condensable,
+)
+from .initial_state import initial_velocities
+from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
+from .model import Model
+from .pipeline import check_sheaves_stay_on_cable
+from .reduced_ode import SLACK_SCALE, WORK_SCALE, n_integrals
+from .slack import assess, ode_advance
+from .statics import static_equilibrium
+
+
+def structure_key(sc: Scenario) -> tuple:
+    """What fixes a runner: the scenario less its model parameters and its actuation."""
+    act = sc.actuation()
+    return (repr(sc.model_spec()), repr(sc.solver), sc.t_end, act.breakpoints(sc.t_end))
+
+
+@dataclass
+class Driven:
+    """What one actuation fixes: its function, its values on the grid, the CVODES problem and integrators."""
+
+    act: ca.Function
+    lva: tuple  # (l, v, a) on the output grid, DM (m, K)
+    dae: dict
+    integrators: dict
+
+
+class CondensedRuns:
+    """The condensed model's integrators and output maps for one :func:`structure_key`; :meth:`run` per scenario.
+
+    The actuation enters the integrators as numbers, as on the one-run path (bit-identical results); the
+    integrators of the last ``keep`` actuations are kept, so a study that does not vary the actuation
+    builds them once.
+    """
+
+    def __init__(self, model: Model, sc: Scenario, keep: int = 4):
+        opts = sc.solver
+        refuse_unless_condensable(model, opts.method)
+        self.model, self.opts, self.keep = model, opts, keep
+        self.fns = condensed_functions(model, compiled=opts.compiled)
+        breaks = sc.actuation().breakpoints(sc.t_end)
+        self.grid, self.segs = output_segments(sc.t_end, opts.dt, breaks, chunk=sc.t_end)
+        self.scheme = condensed_scheme(opts.scheme)
+        self.recovered = self._recovered().map(len(self.grid))
+        self.driven: dict[str, Driven] = {}
+
+    def _recovered(self) -> ca.Function:
+        """(x, l, v, a, p, c) -> (lam, u_end): only what the outputs read, so little leaves CasADi per run."""
+        outputs = self.fns["condensed_outputs"]
+        ins = [ca.MX.sym(n, outputs.sparsity_in(i)) for i, n in enumerate(outputs.name_in())]
+        q, qd, _, lam = outputs(*ins)
+        u_end = self.model["cable_end_displacement"](q, qd, *ins[1:5])
+        return ca.Function("recovered", ins, [lam, u_end], outputs.name_in(), ["lam", "u_end"])
+
+    def _driven(self, sc: Scenario) -> Driven:
+        actuation = sc.actuation()
+        key = repr(actuation.config())
+        if key not in self.driven:
+            if len(self.driven) >= self.keep:
+                self.driven.pop(next(iter(self.driven)))
+            act = actuation.function()
+            lva = act.map(len(self.grid))(self.grid)
+            x = ca.MX.sym("x", 12 + n_integrals(self.model.m))
+            p, c = ca.MX.sym("p", len(self.model.p_names)), ca.MX.sym("c", data_size(self.model))
+            tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
+            ode = self.fns["condensed_ode"](x, *act(tau + t0), p, c)
+            dae = {"t": tau, "x": x, "p": ca.vertcat(p, c, t0), "ode": ode}
+            self.driven[key] = Driven(act, lva, dae, {})
+        return self.driven[key]
+
+    def run(self, sc: Scenario) -> xr.Dataset:
+        """One run: the tensions, the pose and u_end on the output grid (the variables the outputs read)."""
+        model, opts, grid = self.model, self.opts, self.grid
+        p, d = sc.parameter_values(model.parameters), self._driven(sc)
+        L, V, A = d.lva
+        check_sheaves_stay_on_cable(sc, np.asarray(L).T)
+        l0, v0 = np.asarray(L[:, 0]).ravel(), np.asarray(V[:, 0]).ravel()
+        st = static_equilibrium(model, p, l0)
+        qd0 = initial_velocities(model, p, st.q, l0, v0, opts.start)
+        c = condensation_data(model, p)
+        pose = pose_indices(model)
+        x0 = np.concatenate([st.q[pose], qd0[pose], np.zeros(n_integrals(model.m))])
+        pc = np.concatenate([p, c])
+        X, _, wall, steps, stats = run_chunks(
+            "cvodes", d.dae, x0, pc, grid, self.segs, opts, scheme=self.scheme, cache=d.integrators
+        )
+        # p and c as one column each: a mapped function repeats an input of the unmapped size
+        lam, u_end = (np.asarray(r).T for r in self.recovered(X.T, L, V, A, p, c))
+        work, slack = X[:, 12:14] / WORK_SCALE, X[:, 14:] / SLACK_SCALE
+        pose = X[:, :6]  # q's pose rows are the states themselves (condensed.static_response)
+        tr = Trajectory(grid, pose, None, None, lam, wall, steps, "ode", stats, work, slack)
+        outputs = self.fns["condensed_outputs"]
+
+        def tension(t, x):
+            return np.asarray(outputs(x, *d.act(t), p, c)[3]).ravel()
+
+        options = integrator_options(opts, "cvodes", self.scheme)
+        assess(tr, opts.on_slack, X, ode_advance(d.dae, options, pc, tension, 14))
+        return lean_dataset(model, tr, u_end)
+
+
+def lean_dataset(model: Model, tr: Trajectory, u_end: np.ndarray) -> xr.Dataset:
+    """tension, u_end and the pose (``tr.q``: the pose alone) on the grid, as in the full result Dataset."""
+    tc = ("time", "cable")
+    data = {"tension": (tc, tr.tension), "u_end": (tc, u_end)}
+    for k, name in enumerate(model.pose_names):
+        data[name] = ("time", tr.q[:, k])
+    ds = xr.Dataset(data, coords={"time": tr.time, "cable": np.arange(1, model.m + 1)})
+    ds.attrs.update({"solve_wall_s": tr.wall_s, "n_steps": tr.n_steps, "model": model.name})
+    return ds
