@@ -90,13 +90,19 @@ def breakdown(sc, rows: int) -> dict:
     one_run_phases(ev, model, X[0], defaultdict(float))  # loads and compiles, not timed
     reused_phases(ev, runner, X[0], defaultdict(float))
     same = True
+    cpu = {"one_run": 0.0, "reused": 0.0}
     for x in X[1:]:
+        c0 = time.process_time()
         y0 = one_run_phases(ev, model, x, before)
+        c1 = time.process_time()
         y1 = reused_phases(ev, runner, x, after)
+        cpu["one_run"] += c1 - c0
+        cpu["reused"] += time.process_time() - c1
         same &= bool(np.array_equal(y0, y1))
     per = {k: {name: 1e3 * v / rows for name, v in t.items()} for k, t in (("one_run", before), ("reused", after))}
     for k in per:
         per[k]["total"] = sum(v for name, v in per[k].items() if not name.startswith(" "))
+        per[k]["total CPU (this process)"] = 1e3 * cpu[k] / rows
     per["speedup"] = per["one_run"]["total"] / per["reused"]["total"]
     per["rows"], per["bit_identical"] = rows, same
     return per
@@ -142,7 +148,7 @@ def sobol_condensed(quick: bool, reference: str | Path | None = None, workers: i
 
 def print_result(res: dict) -> None:
     b = res["breakdown_ms"]
-    print(f"per run, serial, {b['rows']} rows, ms (Y bit-identical: {b['bit_identical']}):")
+    print(f"per run, serial, {b['rows']} rows, wall ms unless marked (Y bit-identical: {b['bit_identical']}):")
     for k in ("one_run", "reused"):
         print(f"  {k}:")
         for name, v in b[k].items():

@@ -5,24 +5,27 @@ same equations thousands of times with other numbers: the model's parameter
 vector p, the static-response data c (:func:`condensed.condensation_data`)
 and the actuators' profile values (the amplitude, say). :class:`CondensedRuns`
 builds, once, what :func:`condensed.integrate_condensed` and
-:func:`result_dataset.build_dataset` build on every call: the CVODES
-integrators (their parameter input is (p, c, theta, t0), theta the profile
-values), the actuation as a function of (t, theta), and the output functions
-mapped over the output grid. A run then only evaluates: statics, c, the
-integration, the recovered tensions and u_end, and returns a small Dataset of
-what :mod:`cableswing.analysis.outputs` reads.
+:func:`result_dataset.build_dataset` build on every call: the map of the
+recovered tensions and u_end over the output grid (the only quantities the
+outputs read), and per actuation the CVODES problem, its integrators (with
+(p, c, t0) as their parameters) and the actuation on the grid. A run then only
+evaluates: statics, c, the integration, the recovered tensions and u_end, and
+returns a small Dataset of what :mod:`cableswing.analysis.outputs` reads.
 
-Measured on paper-swing (paper basis, n = 10, eta = 1e-4 s), per run, on a
-loaded machine (ratios are what counts): the one-run path spends 19 % of its
-time integrating, the rest in building the integrator, the output and
-derived-quantity maps (each an SX graph over 2001 samples, rebuilt per run),
-repeating p and c over the grid and converting CasADi matrices; see
-benchmarks/study_bench.py for the numbers before and after.
+Measured on paper-swing (eta = 1e-4 s, the shipped ranges' samples, 20 runs
+serially, on a shared machine, so as ratios in one process): the one-run path
+spends 19 % of its wall time integrating and the rest building the integrator,
+the output and derived-quantity maps (SX graphs over 2001 samples, rebuilt per
+run), repeating p and c over the grid and converting CasADi matrices. Reused:
+CPU per run 121 -> 53 ms (enriched n = 1) and 405 -> 166 ms (paper n = 10),
+the integration then about half of it and the tension recovery at the 2001
+samples most of the rest. Building the integrators again when the actuation
+changes costs no measurable time (45 against 44 ms), so the actuation stays
+numbers and the outputs stay bit-identical (benchmarks/study_bench.py).
 
 A runner is valid for every scenario with the same :func:`structure_key`:
-same model, solver options, output grid, break points and actuation kinds
-and cables; the numbers may differ. Profiles whose position cannot be
-written with symbolic fields keep their numbers in the key instead.
+same model, solver options, t_end and break points; the parameters and the
+actuation's numbers may differ.
 """
 
 from __future__ import annotations
