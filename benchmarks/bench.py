@@ -10,6 +10,9 @@ Cases (``--cases 1,2,...``; benchmarks/README.md says what each measures):
 3. Model generation (the SymPy stage) for n = 4, 10, 16.
 4. Throughput of a batch of parameter sets on 1 and 2 worker processes; parallel efficiency.
 5. Peak memory (max RSS) of one simulation and of the batch.
+6. The targets table (benchmarks/targets.py): condensed, Radau and the other target runs beside their
+   baselines and scipy's, every error against the converged model (enriched n = 16, rtol 1e-10) run here.
+7. Time to accuracy (benchmarks/time_to_accuracy.py): wall time against error over rtol, as a PNG.
 
 Nothing here is a test: it prints and writes ``results/bench.json`` (``--out``). ``--quick`` is a
 smoke run (short t_end, few n, small batch, short budget).
@@ -167,6 +170,16 @@ def run_child(task: str, args: dict, env: dict | None = None, timeout: float | N
 # ---------------------------------------------------------------------------
 
 
+def bind_buffers(f: ca.Function, ins, outs):
+    """``f`` reading ``ins`` and writing ``outs`` (numpy arrays) in place: (buffer, call); keep the buffer alive."""
+    buf, call = f.buffer()
+    for k, arr in enumerate(ins):
+        buf.set_arg(k, memoryview(arr))
+    for k, arr in enumerate(outs):
+        buf.set_res(k, memoryview(arr))
+    return buf, call
+
+
 class NumpyReducedODE:
     """The baselines' right-hand side: the same reduced ODE, evaluated from Python with numpy.
 
@@ -195,20 +208,16 @@ class NumpyReducedODE:
         self.T, self.x = np.zeros(1), np.zeros(2 * nr + reduced.n_integrals(model.m))
         self.l, self.v, self.a, self.p = np.zeros(m), np.zeros(m), np.zeros(m), np.asarray(p, float).copy()
         self.Mr, self.r, self.acc, self.Kt = np.zeros((nr, nr)), np.zeros(nr), np.zeros(nr), np.zeros((2 * nr, nr))
-        self._act = self._bind(self.act, [self.T], [self.l, self.v, self.a])
+        self._act = bind_buffers(self.act, [self.T], [self.l, self.v, self.a])
         ins = [self.x, self.l, self.v, self.a, self.p]
-        self._terms = self._bind(self.terms, ins, [self.Mr, self.r])  # Mr symmetric: column-major is fine
-        self._k = self._bind(self.kfun, ins + [self.acc], [self.Kt])  # K column-major = K^T row-major
+        self._terms = bind_buffers(self.terms, ins, [self.Mr, self.r])  # Mr symmetric: column-major is fine
+        self._k = bind_buffers(self.kfun, ins + [self.acc], [self.Kt])  # K column-major = K^T row-major
         self.outputs = reduced.reduced_functions(model, compiled=False)["reduced_outputs"]
+        self.ind = reduced.independent(model)
 
-    @staticmethod
-    def _bind(f: ca.Function, ins, outs):
-        buf, call = f.buffer()
-        for k, arr in enumerate(ins):
-            buf.set_arg(k, memoryview(arr))
-        for k, arr in enumerate(outs):
-            buf.set_res(k, memoryview(arr))
-        return buf, call  # keep buf alive with the arrays
+    def start(self, q, qd) -> np.ndarray:
+        """y0 = (p1, p1d) from the full model's start."""
+        return np.concatenate([q[self.ind], qd[self.ind]])
 
     def _eval(self, t, y):
         self.T[0] = t
@@ -284,10 +293,27 @@ def _jacobian(ode: NumpyReducedODE, kind: str | None) -> dict:
     return {}
 
 
-def run_baseline(model: Model, sc: Scenario, name: str, budget: float) -> dict:
+#: scipy runs of this process by (model, scenario without the runtime's integrator, baseline, equations)
+_BASELINE_RUNS: dict[tuple, dict] = {}
+
+
+def run_baseline(model: Model, sc: Scenario, name: str, budget: float, equations=NumpyReducedODE) -> dict:
+    """:func:`scipy_baseline`, once per process for the same equations and inputs (cases 1 and 6 share the
+    paper n = 10 runs); a run stopped by a budget is run again if a larger one is asked for."""
+    raw = sc.to_dict()
+    raw["solver"] = {k: v for k, v in raw["solver"].items() if k != "integrator"}  # the runtime's, not scipy's
+    key = (model.name, json.dumps(raw, sort_keys=True, default=str), name, equations.__name__)
+    done = _BASELINE_RUNS.get(key)
+    if done is None or (done["status"] == "budget" and done["budget_s"] < budget):
+        _BASELINE_RUNS[key] = {**scipy_baseline(model, sc, name, budget, equations), "budget_s": budget}
+    return _BASELINE_RUNS[key]
+
+
+def scipy_baseline(model: Model, sc: Scenario, name: str, budget: float, equations=NumpyReducedODE) -> dict:
     """A scipy solver on the reduced ODE as solve_ivp runs it (the same solver class, stepped, with its
     dense output on the 0.01 s grid), restarted at the actuation's break points as the runtime is;
-    stopped after ``budget`` seconds of wall time."""
+    stopped after ``budget`` seconds of wall time. ``equations(model, p, act)``: the right-hand side, with
+    ``rhs``, ``jac``, ``start(q, qd) -> y0`` and ``tension(grid, Y)`` (the condensed model has its own)."""
     from scipy.integrate import RK45, Radau
 
     method, jac_kind = BASELINES[name]
@@ -295,15 +321,15 @@ def run_baseline(model: Model, sc: Scenario, name: str, budget: float) -> dict:
     p = sc.parameter_values(model.parameters)
     actuation = sc.actuation()
     act = actuation.function()
-    ode = NumpyReducedODE(model, p, act)
+    ode = equations(model, p, act)
     rtol, atol, dt = sc.solver.rtol, sc.solver.atol, sc.solver.dt
     grid = np.round(np.arange(0.0, sc.t_end + 0.5 * dt, dt), 12)
     cuts = [0.0, *actuation.breakpoints(sc.t_end), float(grid[-1])]
     kw = _jacobian(ode, jac_kind)
     tic = time.perf_counter()
     st, qd0 = initial_state(model, p, act, sc.solver.start)
-    ind = reduced.independent(model)
-    y = np.concatenate([st.q[ind], qd0[ind]])
+    y = ode.start(st.q, qd0)
+    stepping = time.perf_counter()
     ys, k_next, steps, counts, t, status = [y], 1, 0, {"nfev": 0, "njev": 0, "nlu": 0}, 0.0, "done"
     for t0, t1 in zip(cuts[:-1], cuts[1:]):
         solver = cls(ode.rhs, t0, y, t1, rtol=rtol, atol=atol, **kw)
@@ -341,11 +367,12 @@ def run_baseline(model: Model, sc: Scenario, name: str, budget: float) -> dict:
         "t_reached": float(t),
         "wall_s": time.perf_counter() - tic,
         "integration_s": wall,
+        "stepping_s": wall - (stepping - tic),
         "steps": steps,
         **counts,
         "tension": T,
         "rhs_us": _per_call_us(ode.rhs, 0.5, y),
-        "rhs_naive_us": _per_call_us(ode.rhs_naive, 0.5, y),
+        "rhs_naive_us": _per_call_us(ode.rhs_naive, 0.5, y) if hasattr(ode, "rhs_naive") else None,
         "jac_us": _per_call_us(ode.jac, 0.5, y, k=200),
     }
 
@@ -614,7 +641,7 @@ def _generate(ns, bases, out: Path) -> dict:
     return {"models_s": per, "process_s": time.perf_counter() - tic}
 
 
-def _cached_model(n: int, basis: str) -> tuple[Model, Path | None, float | None]:
+def cached_model(n: int, basis: str) -> tuple[Model, Path | None, float | None]:
     """The model from generated/, else from the bench cache (generated there first if missing or stale):
     (model, the folder it came from if not generated/, seconds it took to generate it now)."""
     try:
@@ -660,7 +687,7 @@ def case2(args) -> dict:
     rows = []
     for basis in ("paper", "enriched"):
         for n in ns:
-            model, root, gen_s = _cached_model(n, basis)
+            model, root, gen_s = cached_model(n, basis)
             fresh = first_compile(n, basis, root) if args.compile else {}
             tic = time.perf_counter()
             reduced.reduced_functions(model)
@@ -946,7 +973,7 @@ def _baselines(text: str) -> list[str]:
 
 def parse_args(argv=None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cases", default="1,2,3,4,5", help="comma-separated case numbers (default: all)")
+    ap.add_argument("--cases", default="1,2,3,4,5,6,7", help="comma-separated case numbers (default: all)")
     ap.add_argument("--quick", action="store_true", help="smoke run: short t_end, few n, small batch, budget <= 60 s")
     ap.add_argument("--budget", type=float, default=900.0, help="wall-time budget of each baseline run [s]")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each fast simulation (the best counts)")
@@ -987,6 +1014,12 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
+    # targets.py and time_to_accuracy.py import this module as ``bench``: let them share this one (run as
+    # __main__), with the scipy runs it has cached, rather than a second copy
+    sys.modules.setdefault("bench", sys.modules[__name__])
+    import targets
+    import time_to_accuracy
+
     if args.child:
         task, payload = args.child
         tasks = {"batch": child_batch, "single": child_single, "prepare": child_prepare, "fast": child_fast}
@@ -999,14 +1032,23 @@ def main(argv=None) -> int:
         f"cableswing benchmarks, cases {cases}{' (quick)' if args.quick else ''}: {results['machine']['cpu']}, "
         f"{results['machine']['cores']} cores, load {results['machine']['loadavg_start'][0]:.2f}"
     )
-    printers = {1: print_case1, 2: print_case2, 3: print_case3, 4: print_case4, 5: print_case5}
+    printers = {
+        1: print_case1,
+        2: print_case2,
+        3: print_case3,
+        4: print_case4,
+        5: print_case5,
+        6: targets.print_case6,
+        7: time_to_accuracy.print_curve,
+    }
+    runners = {1: case1, 2: case2, 3: case3, 4: case4, 6: targets.case6, 7: time_to_accuracy.curve}
     tic = time.perf_counter()
     for c in cases:
         t0 = time.perf_counter()
         if c == 5:
             res = case5(args, results.get("case4"))
         else:
-            res = {1: case1, 2: case2, 3: case3, 4: case4}[c](args)
+            res = runners[c](args)
         res["wall_s"], res["loadavg_end"] = time.perf_counter() - t0, os.getloadavg()
         results[f"case{c}"] = res
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -88,6 +88,8 @@ def integrator_options(opts: SolverSection, kind: str, scheme: str | None = None
     if opts.max_step > 0:
         out["max_step_size"] = opts.max_step
     if kind == "cvodes" and scheme == "adams":
+        # Adams' order left at CVODES's 12: with max_order 8 or 10 it takes the same steps, with 6 or 4 no fewer
+        # (paper-swing n = 10 undamped, first 2 s, rtol 1e-6 to 1e-8)
         out.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
     elif kind == "cvodes" and scheme == "adams-newton":
         # Adams' orders with Newton's iterations: on a small system (the condensed model, 14 states) one
@@ -95,8 +97,16 @@ def integrator_options(opts: SolverSection, kind: str, scheme: str | None = None
         # 11.5 ms (paper-swing, rtol 1e-7)
         out.update(linear_multistep_method="adams", nonlinear_solver_iteration="newton", linear_solver="lapacklu")
     elif kind == "cvodes":
-        # the Newton matrix I - gamma J is dense (Mr^-1 couples every reduced coordinate): LAPACK's dense LU
-        # factorises it in 0.6 of CSparse's time (measured, paper-swing n = 10, eta = 1e-4 s)
+        # BDF's order left at CVODES's 5 (the CasADi option that reaches CVodeSetMaxOrd is max_order;
+        # max_multistep_order is read and dropped: the same steps). Measured, paper-swing n = 10, eta = 1e-4 s,
+        # 20 s, steps and tension error against rtol 1e-10, at rtol 1e-6 and 1e-7: order 5 23675 / 3.9 N and
+        # 32176 / 0.83 N; 4: 13763 / 10.6 N and 28024 / 1.3 N; 3: 18533 / 19.9 N and 26907 / 0.56 N; 2: 16880 /
+        # 102 N at 1e-6. Lower orders, stable over wider sectors about the negative real axis (A(alpha): 86, 73
+        # and 52 degrees at orders 3, 4, 5; the lightly damped cable modes lie near the imaginary axis), fail
+        # the error test less often (285 against 797 times at order 3), but
+        # at equal error they save a fifth of the steps at most, and at the default rtol they are 3 to 5 times
+        # less exact. The dense Newton matrix I - gamma J (Mr^-1 couples every reduced coordinate): LAPACK's
+        # dense LU factorises it in 0.6 of CSparse's time (measured, paper-swing n = 10, eta = 1e-4 s)
         out.update(linear_multistep_method="bdf", linear_solver="lapacklu")
     if kind == "idas":
         # qdd and lam are functions of (q, qd) (index 1); holding them to the error test as well fails
