@@ -128,23 +128,27 @@ class Runs:
     def __init__(self, t_end: float, repeat: int):
         self.t_end, self.repeat, self.cache = t_end, repeat, {}
 
-    def run(self, changes: dict, label: str = "run") -> dict:
-        """``bench.run_fast`` of paper-swing with ``changes``; the fastest of ``repeat`` (15 under 0.1 s)."""
+    def run(self, changes: dict, label: str = "run", timed: bool = True) -> dict:
+        """``bench.run_fast`` of paper-swing with ``changes``: the fastest of ``repeat`` runs (15 under 0.1 s, one
+        over 5 s); ``timed=False``: one run (the references, whose time is not reported)."""
         key = json.dumps(changes, sort_keys=True)
         if key not in self.cache:
             sc = scenario(changes, self.t_end)
-            probe = run_fast(model_of(sc), sc, 1, label)
-            repeat = 15 if probe["wall_s"] < 0.1 else self.repeat
-            self.cache[key] = run_fast(model_of(sc), sc, repeat, label) if repeat > 1 else probe
+            r = run_fast(model_of(sc), sc, 1, label)
+            more = 15 if r["wall_s"] < 0.1 else self.repeat - 1 if r["wall_s"] < 5.0 else 0
+            if timed and more > 0:
+                again = run_fast(model_of(sc), sc, more, label)
+                r = again if again["wall_s"] < r["wall_s"] else r
+            self.cache[key] = r
         return self.cache[key]
 
     def converged(self, eta: float) -> np.ndarray:
-        return self.run({"eta": eta, **CONVERGED, **REFERENCE}, "converged")["tension"]
+        return self.run({"eta": eta, **CONVERGED, **REFERENCE}, "converged", timed=False)["tension"]
 
     def own_tight(self, changes: dict) -> np.ndarray:
         """The same model (basis, n, reduction, eta) on CVODES at the reference tolerances."""
         same = {k: v for k, v in changes.items() if k in ("eta", "basis", "n", "reduction")}
-        return self.run({**same, **REFERENCE}, "own tight")["tension"]
+        return self.run({**same, **REFERENCE}, "own tight", timed=False)["tension"]
 
     def errors(self, changes: dict, T: np.ndarray) -> dict:
         """max |T - T_ref| [N] against the converged model and against the same model's tight run."""
@@ -211,8 +215,9 @@ def external_rows(quick: bool) -> dict:
     """The Sobol' and gradient rows from their own benchmarks, or why they are not there."""
     out = {}
     for key, module, function, args in (
-        ("sobol", "study_bench", "sobol_condensed", (quick,)),
-        ("gradient", "sensitivity_check", "gradient_cost", ("condensed", quick)),
+        ("Sobol' study, condensed", "study_bench", "sobol_condensed", (quick,)),
+        ("gradient, condensed", "sensitivity_check", "gradient_cost", ("condensed", quick)),
+        ("gradient, full model", "sensitivity_check", "gradient_cost", ("none", quick)),
     ):
         try:
             fn = getattr(__import__(module), function)
@@ -220,7 +225,10 @@ def external_rows(quick: bool) -> dict:
             out[key] = {"available": False, "reason": f"benchmarks/{module}.py: {function} not available ({exc})"}
             continue
         say(f"  [case 6] {module}.{function}{args} ...")
-        out[key] = {"available": True, **fn(*args)}
+        try:
+            out[key] = {"available": True, **fn(*args)}
+        except Exception as exc:  # another benchmark's failure: reported in its row, the table still printed
+            out[key] = {"available": False, "reason": f"{module}.{function}{args} failed: {exc!r}"}
     return out
 
 
