@@ -22,26 +22,51 @@ def forward():
     return sc, Simulation(sc).sensitivities(PARAMS, OUTPUTS, mode="forward")
 
 
-def test_forward_sensitivities_match_central_differences(forward):
+def _assert_matches_differences(sc, s, params):
     """Where the finite difference is itself accurate, AD agrees with it to 1e-4 relative.
 
     Accuracy of a difference quotient: steps h = 1e-4 and 2e-4 (relative) must agree to 1e-5; that holds when
-    truncation (O(h^2)) and the solver's own error (rtol / h) are both small for that entry. Entries that fail it
-    (a parameter that barely moves an output) are not evidence either way and are skipped; most must pass it.
+    truncation (O(h^2)) and the solver's own error (its global error over h) are both small for that entry.
+    Entries that fail it are not evidence either way and are skipped. The tensions after the 1 s switch ring
+    at the cable frequencies, and their global error (not rtol) limits the differences: measured at rtol
+    1e-10, the two steps disagree by 2e-5 to 2e-4 on the tension outputs against E, amplitude and
+    joint_radius, by as much with h = 1e-3 and 2e-3, while peak_roll and rms_u_end agree to 1e-6. So the
+    evidence asked for is an accurate entry for every parameter.
     """
-    sc, s = forward
-    fd1, fd2 = (central_differences(sc, PARAMS, s.outputs, rel) for rel in (1e-4, 2e-4))
+    fd1, fd2 = (central_differences(sc, params, s.outputs, rel) for rel in (1e-4, 2e-4))
     accurate = np.abs(fd1 - fd2) <= 1e-5 * np.abs(fd1)
-    assert accurate.sum() >= 0.6 * accurate.size
+    assert accurate.any(axis=0).all(), f"no accurate difference for {np.array(params)[~accurate.any(axis=0)]}"
     err = np.abs(s.derivatives - fd1) / np.abs(fd1)
     assert np.all(err[accurate] <= 1e-4), f"worst {err[accurate].max():.2e}"
 
 
+def test_forward_sensitivities_match_central_differences(forward):
+    sc, s = forward
+    _assert_matches_differences(sc, s, PARAMS)
+
+
 def test_values_are_the_simulation_outputs(forward):
-    """The differentiated graph simulates the same case: its outputs equal the compiled run's to the tolerance."""
+    """The differentiated graph simulates the same case: its outputs equal the compiled run's to the tolerance.
+
+    The graph is CasADi's virtual machine in forward mode, and ends at the last sample an output weighs."""
     sc, s = forward
     ref = evaluate_outputs(Simulation(sc).run().ds, s.outputs)
-    assert np.allclose(s.values, ref, rtol=1e-7, atol=0)
+    assert np.array_equal(s.values, ref)
+    assert np.allclose(s.graph_values, ref, rtol=1e-7, atol=0)
+    assert s.wall_s["t_last"] == pytest.approx(1.5)  # rms_u_end weighs every sample
+
+
+def test_the_adjoint_graph_ends_at_the_peak():
+    """A peak's derivative needs the history up to its sample only: the graph ends there, and the derivative
+    is the one of the whole run (the forward sensitivities of the graph up to t_end)."""
+    sc = load_case("paper-swing").replace(n=2, t_end=1.5, eta=1e-4, rtol=1e-8, atol=1e-10)
+    a = Simulation(sc).sensitivities(["m_c", "amplitude"], ["peak_tension_1"], mode="adjoint")
+    f = Simulation(sc).sensitivities(["m_c", "amplitude"], ["peak_tension_1", "rms_u_end"], mode="forward")
+    ds = Simulation(sc).run().ds
+    t, k = ds.time.values, int(np.argmax(ds.tension.values[:, 0]))
+    assert k < len(t) - 1 and a.wall_s["t_last"] == pytest.approx(t[k])
+    assert f.wall_s["t_last"] == pytest.approx(1.5)
+    np.testing.assert_allclose(a.derivatives[0], f.derivatives[0], rtol=1e-5)
 
 
 def test_adjoint_equals_forward():
@@ -60,6 +85,51 @@ def test_elasticity_of_the_roll_with_respect_to_the_amplitude_is_one(forward):
     _, s = forward
     e = s.elasticities[s.outputs.index("peak_roll"), s.parameters.index("amplitude")]
     assert e == pytest.approx(1.0, abs=1e-6)
+
+
+@pytest.fixture(scope="module")
+def condensed():
+    """The condensed model on the same case; E and L reach the derivatives through its data c(p) only."""
+    sc = load_case("paper-swing").replace(**CASE, reduction="condensed")
+    names = ["m_c", "E", "L", "amplitude"]
+    sims = {mode: Simulation(sc).sensitivities(names, OUTPUTS, mode=mode) for mode in ("forward", "adjoint")}
+    return sc, names, sims
+
+
+def test_condensed_sensitivities_match_central_differences(condensed):
+    sc, names, sims = condensed
+    for s in sims.values():
+        _assert_matches_differences(sc, s, names)
+
+
+def test_condensed_adjoint_equals_forward(condensed):
+    """The backward sweep (compiled reverse derivative) and the forward sensitivity equations (virtual machine)
+    agree, c's chain rule included: elasticities to 1e-5 relative, or 1e-6 of each output's largest one."""
+    _, _, sims = condensed
+    f, a = sims["forward"].elasticities, sims["adjoint"].elasticities
+    scale = np.abs(f).max(axis=1, keepdims=True)
+    assert np.all(np.abs(a - f) <= 1e-5 * np.abs(f) + 1e-6 * scale)
+    # E and L enter only through the cables' static response c: had c's chain rule been missed, their
+    # elasticities would be zero for every output (rms_u_end, the static stretch, has about -1 and 1)
+    assert np.all(np.abs(f[:, 1:3]).max(axis=0) > 0.5)
+
+
+def test_condensed_values_are_the_condensed_run(condensed):
+    sc, _, sims = condensed
+    ref = evaluate_outputs(Simulation(sc).run().ds, sims["adjoint"].outputs)
+    for s in sims.values():
+        assert np.allclose(s.graph_values, ref, rtol=1e-7, atol=0)
+
+
+def test_unimplemented_combinations_are_refused():
+    """Radau has no sensitivity equations here, and the DAE path none either: both say what to set instead."""
+    sc = load_case("paper-swing").replace(n=1, t_end=0.2)
+    with pytest.raises(SensitivityError, match="solver.integrator = 'radau'.*set solver.integrator = 'cvodes'"):
+        Simulation(sc.replace(integrator="radau")).sensitivities(["E"], ["peak_tension"])
+    with pytest.raises(SensitivityError, match="solver.method = 'dae'.*drop solver=dae"):
+        Simulation(sc.replace(solver="dae")).sensitivities(["E"], ["peak_tension"], mode="adjoint")
+    with pytest.raises(SensitivityError, match="needs mode = 'forward'"):
+        Simulation(sc.replace(reduction="condensed")).sensitivities(["E"], ["peak_tension"], "adjoint", True)
 
 
 def test_bad_requests_are_refused():

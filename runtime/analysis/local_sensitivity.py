@@ -25,13 +25,27 @@ How each piece is differentiated:
   difference of those at its two extremes; an RMS and an interpolated value
   are smooth.
 
-Cost. The adjoint sweep runs on the compiled reduced ODE (runtime/core/reduced_ode.py
-gives it the exact Jacobian and the reverse derivative ``adj1_reduced_ode``).
+The condensed model (``model.reduction = "condensed"``) is differentiated
+the same way: its data c (the cables' static response, computed once per
+parameter vector) is part of the graph, c = c(p(theta)) by
+:func:`cableswing.core.condensed.data_function`, and a parameter of the
+integrators, so the derivatives flow through it (E, A and L reach the
+condensed outputs through c alone).
+
+Cost. The values and the outputs' samples come from one ordinary run (the
+compiled runtime); the graph then ends at the last sample any output weighs
+(a peak's sample: the derivative does not depend on what comes after it),
+so neither the forward taping nor the backward sweep integrates further. The
+adjoint sweep runs on the compiled ODE (its exact Jacobian and its reverse
+derivative ``adj1_reduced_ode`` / ``adj1_condensed_ode``), keeping CVODES's
+interpolation data of the first forward pass (:data:`STEPS_PER_CHECKPOINT`).
 Forward sensitivities run in CasADi's virtual machine: CasADi's forward
 sensitivity equations need second derivatives of the right-hand side, which
-the compiled library (first derivatives only) does not carry. The output
-histories are evaluated in the virtual machine in both modes (once per grid
-point, not per step).
+the compiled library (first derivatives only) does not carry (given the
+compiled library, CasADi took 253 s for the forward sensitivities of 8
+parameters on paper-swing n = 2 over 1.5 s, where the adjoint sweep took
+1.5 s). The output histories are evaluated in the virtual
+machine in both modes (once per grid point, not per step).
 """
 
 from __future__ import annotations
@@ -48,6 +62,15 @@ from ..config.checks import ScenarioError
 from ..config.ranges import RangesError, StudyParameter, apply_sample, nominal, slots
 from ..config.scenario import Scenario
 from ..config.sections import SolverSection
+from ..core.condensed import (
+    condensation_data,
+    condensed_functions,
+    condensed_problem,
+    condensed_scheme,
+    data_function,
+    pose_indices,
+    refuse_unless_condensable,
+)
 from ..core.initial_state import impulsive_velocities
 from ..core.integration_loop import chunk_integrators, on_grid, output_segments
 from ..core.model import Model, load_model
@@ -58,6 +81,15 @@ from ..core.statics import free_unknowns, held_coordinates, residual_function, s
 from .outputs import evaluate_outputs, expand_outputs, parse_output
 
 MOVING_BREAKS = ("t_start", "t0", "duration")
+HISTORIES = ("tension", "alpha", "beta", "u_end")
+#: CVODES's adjoint stores a checkpoint every so many forward steps and, in the backward sweep, integrates
+#: forward again from each to rebuild the interpolation data; with more steps per checkpoint than a chunk
+#: takes, it keeps the data of the first pass instead. Measured on paper-swing (n = 10, eta = 1e-4 s, rtol
+#: 1e-6, peak at 3.9 s): CasADi's default 20 costs 4.5 s of CPU in CVODES, 10000 costs 3.7 s (the forward
+#: right-hand sides and Jacobians halved), at 10000 x 2 x 90 doubles (14 MB) of interpolation data
+STEPS_PER_CHECKPOINT = 10000
+#: output-interval splits tried in turn when the backward sweep runs out of steps (:func:`_refined`)
+REFINEMENTS = (1, 4, 16, 64)
 
 
 class SensitivityError(ScenarioError):
@@ -76,6 +108,9 @@ class Sensitivities:
     wall_s: dict
     #: (time, dtension/dtheta (K, m, n_theta)) when the whole tension history was asked for
     history: tuple[np.ndarray, np.ndarray] | None = None
+    #: the outputs as the differentiated graph computes them: equal to ``values`` (the compiled run's) to the
+    #: tolerance, the check that the derivatives are those of this simulation
+    graph_values: np.ndarray | None = None
 
     @property
     def elasticities(self) -> np.ndarray:
@@ -175,9 +210,23 @@ def _static_start(model: Model, p0, l0, dl0, D) -> tuple[np.ndarray, np.ndarray]
 
 
 class _Graph:
-    """theta -> histories (tension, alpha, beta, u_end on the grid), as one CasADi Function."""
+    """theta -> histories (tension, alpha, beta, u_end on the grid up to ``t_last``), as one CasADi Function.
 
-    def __init__(self, sc: Scenario, model: Model, names: list[str], opts: SolverSection, compiled: bool):
+    The grid ends at ``t_last``, the last sample any output's derivative weighs: nothing after it moves the
+    outputs' derivatives, so neither the forward taping nor the backward sweep goes further. ``refine``
+    splits every output interval of the integrators in as many (see :func:`_refined`).
+    """
+
+    def __init__(
+        self,
+        sc: Scenario,
+        model: Model,
+        names: list[str],
+        opts: SolverSection,
+        compiled: bool,
+        t_last: float,
+        refine: int = 1,
+    ):
         if model.constraint != "linear":
             raise SensitivityError("sensitivities run on the reduced ODE, which needs model.constraint = 'linear'")
         if sc.solver.start != "impulsive":
@@ -194,36 +243,97 @@ class _Graph:
         q0n, dq0 = _static_start(model, self.p0, np.asarray(act(0.0, self.theta0)[0]).ravel(), dl0, D)
         q0 = q0n + dq0 @ (th - self.theta0)  # exact value and first derivative at theta0
         qd0 = impulsive_velocities(model, q0, l0, v0, P)
-        ind = independent(model)
-        x = ca.vertcat(q0[ind], qd0[ind], ca.MX(n_integrals(model.m), 1))
-        self.grid, segs = output_segments(sc.t_end, opts.dt, sc.actuation().breakpoints(sc.t_end))
-        scheme = ode_scheme(model, self.p0, opts.scheme)
-        dae = ode_problem(model, act, compiled, n_th)
+        dyn = (_Condensed if sc.model.reduction == "condensed" else _Reduced)(
+            model, act, self.p0, P, th, opts, compiled
+        )
+        x = dyn.state(q0, qd0)
+        breaks = sc.actuation().breakpoints(sc.t_end)
+        self.grid, segs = output_segments(t_last, opts.dt, breaks, **dyn.chunking(t_last))
         cols = [x]
         # the adjoint sweep needs CasADi to prefer reverse mode inside the integrators: left to choose, it takes
         # forward mode for a single parameter, which needs second derivatives the compiled library does not have
-        extra = {"ad_weight": 1.0} if compiled else {}
-        for t0, tout, F in chunk_integrators("cvodes", dae, segs, opts, scheme, "sens_chunk", extra):
-            X = F(x0=x, p=ca.vertcat(P, th, t0))["xf"]
+        extra = (
+            {"ad_weight": 1.0, "augmented_options": {"steps_per_checkpoint": STEPS_PER_CHECKPOINT}} if compiled else {}
+        )
+        segs = [(t0, _refined(tout, refine)) for t0, tout in segs]
+        for t0, tout, F in chunk_integrators("cvodes", dyn.dae, segs, opts, dyn.scheme, "sens_chunk", extra):
+            X = F(x0=x, p=ca.vertcat(dyn.parameters, t0))["xf"]
             cols += [X[:, k] for k in np.flatnonzero(on_grid(t0, tout, self.grid))]
             x = X[:, -1]
         self.function = ca.Function(
             "histories",
             [th],
-            list(self._histories(model, act, ca.horzcat(*cols), P, th)),
+            list(self._histories(model, act, dyn, ca.horzcat(*cols), P, th)),
             ["theta"],
-            ["tension", "alpha", "beta", "u_end"],
+            HISTORIES,
         )
 
-    def _histories(self, model: Model, act: ca.Function, X, P, th):
+    def _histories(self, model: Model, act: ca.Function, dyn, X, P, th):
         K = len(self.grid)
         l, v, a = act.map(K)(ca.DM(self.grid).T, ca.repmat(th, 1, K))
         Pk = ca.repmat(P, 1, K)
-        q, qd, _, lam = reduced_functions(model, compiled=False)["reduced_outputs"].map(K)(X, l, v, a, Pk)
+        q, qd, _, lam = dyn.outputs(K, X, l, v, a, Pk)
         u_end = model["cable_end_displacement"].map(K)(q, qd, l, v, a, Pk)
         iq = model.q_names
         alpha, beta = model.pose_names[3:5]
         return lam.T, q[iq.index(alpha), :].T, q[iq.index(beta), :].T, u_end.T
+
+
+def _refined(tout: np.ndarray, refine: int) -> np.ndarray:
+    """Output times with every interval split in ``refine`` equal parts.
+
+    CVODES's backward sweep takes at most 500 steps per output interval (its default: CasADi 3.8 never calls
+    CVodeSetMaxNumStepsB) and the adjoint resolves the cable modes that the sampled peak excites, which the
+    forward solution may not carry: paper-swing n = 2 at rtol 1e-10 runs out at t = 0.23 s, before the
+    actuation starts. More output times give the backward sweep more steps; they are not grid samples.
+    """
+    if refine == 1:
+        return tout
+    edges = np.concatenate([[0.0], tout])
+    parts = [np.linspace(a, b, refine + 1)[1:] for a, b in zip(edges[:-1], edges[1:])]
+    return np.round(np.concatenate(parts), 12)
+
+
+class _Reduced:
+    """The full model's dynamics in the graph: the reduced ODE of :mod:`cableswing.core.reduced_ode`."""
+
+    def __init__(self, model: Model, act: ca.Function, p0, P, th, opts: SolverSection, compiled: bool):
+        self.model, self.parameters = model, ca.vertcat(P, th)
+        self.dae = ode_problem(model, act, compiled, th.numel())
+        self.scheme = ode_scheme(model, p0, opts.scheme)
+
+    def state(self, q0, qd0):
+        ind = independent(self.model)
+        return ca.vertcat(q0[ind], qd0[ind], ca.MX(n_integrals(self.model.m), 1))
+
+    def chunking(self, t_last: float) -> dict:
+        return {}  # the runtime's chunks (output_segments' default)
+
+    def outputs(self, K: int, X, l, v, a, Pk):
+        return reduced_functions(self.model, compiled=False)["reduced_outputs"].map(K)(X, l, v, a, Pk)
+
+
+class _Condensed:
+    """The condensed model's dynamics in the graph; its data c = c(p) is part of the graph, so that the
+    derivatives with respect to the model parameters flow through it (:func:`condensed.data_function`)."""
+
+    def __init__(self, model: Model, act: ca.Function, p0, P, th, opts: SolverSection, compiled: bool):
+        condensation_data(model, p0)  # refuses a singular static response before any work
+        self.model, self.C = model, data_function(model)(P)
+        self.parameters = ca.vertcat(P, self.C, th)
+        self.dae = condensed_problem(model, act, None, compiled, th.numel())
+        self.scheme = condensed_scheme(opts.scheme)
+
+    def state(self, q0, qd0):
+        pose = pose_indices(self.model)
+        return ca.vertcat(q0[pose], qd0[pose], ca.MX(n_integrals(self.model.m), 1))
+
+    def chunking(self, t_last: float) -> dict:
+        return {"chunk": t_last}  # as integrate_condensed: one chunk between break points
+
+    def outputs(self, K: int, X, l, v, a, Pk):
+        fn = condensed_functions(self.model, compiled=False)["condensed_outputs"]
+        return fn.map(K)(X, l, v, a, Pk, ca.repmat(self.C, 1, K))
 
 
 # -- outputs as linear functionals of the histories at their active samples ------------------------
@@ -292,11 +402,6 @@ def local_sensitivities(
     """
     if mode not in MODES:
         raise SensitivityError(f"mode = {mode!r}: expected one of {MODES}")
-    if sc.model.reduction != "none":
-        raise SensitivityError(
-            f"model.reduction = {sc.model.reduction!r}: local sensitivities are built on the full model "
-            "only; set model.reduction = 'none'"
-        )
     if history and mode != "forward":
         raise SensitivityError(
             "the whole tension history's derivative needs mode = 'forward' (the adjoint mode "
@@ -321,46 +426,60 @@ def local_sensitivities(
         raise SensitivityError(str(exc).replace("study parameter", "sensitivity parameter")) from None
     model = model or load_model(**sc.model_spec())
     outputs = expand_outputs(outputs, model.m, sc.t_end)
+    if sc.model.reduction == "condensed":
+        refuse_unless_condensable(model, sc.solver.method)
     tic = _time.perf_counter()
-    g = _Graph(sc, model, list(parameters), sc.solver, compiled=mode == "adjoint" and sc.solver.compiled)
-    wall = {"build_s": _time.perf_counter() - tic}
-    tic = _time.perf_counter()
-    H = dict(zip(("tension", "alpha", "beta", "u_end"), (np.asarray(h) for h in g.function(g.theta0))))
-    for k in ("alpha", "beta"):
-        H[k] = H[k].ravel()
-    wall["simulate_s"] = _time.perf_counter() - tic
-    ds = xr.Dataset(
-        {
-            "tension": (("time", "cable"), H["tension"]),
-            "alpha": ("time", H["alpha"]),
-            "beta": ("time", H["beta"]),
-            "u_end": (("time", "cable"), H["u_end"]),
-        },
-        coords={"time": g.grid, "cable": np.arange(1, model.m + 1)},
-    )
+    ds = simulate(sc, model=model)  # the nominal run (the compiled runtime): values, and where each output is
+    wall = {"simulate_s": _time.perf_counter() - tic}
+    H = {k: ds[k].values for k in HISTORIES}
     values = evaluate_outputs(ds, outputs)
-    weights = [output_weights(H, name, g.grid) for name in outputs]
-    tic = _time.perf_counter()
-    dY, dH = _derivatives(g, weights, mode, history)
-    wall["derivatives_s"] = _time.perf_counter() - tic
+    grid = ds.time.values
+    weights = [output_weights(H, name, grid) for name in outputs]
+    k_last = int(max(np.flatnonzero(np.any(w.reshape(len(grid), -1), axis=1)).max() for _, w in weights))
+    if history:
+        k_last = len(grid) - 1
+    weights = [(k, w[: k_last + 1]) for k, w in weights]
+    wall.update(build_s=0.0, derivatives_s=0.0, t_last=float(grid[k_last]))
+    compiled = mode == "adjoint" and sc.solver.compiled
+    for refine in REFINEMENTS:
+        tic = _time.perf_counter()
+        g = _Graph(sc, model, list(parameters), sc.solver, compiled, float(grid[k_last]), refine)
+        wall["build_s"] += _time.perf_counter() - tic
+        tic = _time.perf_counter()
+        try:
+            dY, Hg, dH = _derivatives(g, weights, mode, history)
+            break
+        except RuntimeError as exc:
+            if "CVodeB" not in str(exc) or "TOO_MUCH_WORK" not in str(exc) or refine == REFINEMENTS[-1]:
+                raise SensitivityError(f"the {mode} sweep failed: {str(exc).splitlines()[-1]}") from None
+        finally:
+            wall["derivatives_s"] += _time.perf_counter() - tic
+    wall["refine"] = refine
     hist = None
     if history:
         K, m = H["tension"].shape
         hist = (g.grid, dH["tension"].reshape(m, K, -1).transpose(1, 0, 2))  # rows of vec(): column-major
-    return Sensitivities(outputs, list(parameters), g.theta0, values, dY, wall, hist)
+    # every output is the sum of its weights times its history (a peak: the history at its sample; the RMS:
+    # u / (K rms) times u): the graph's own outputs, to compare with the run's
+    own = np.array([np.sum(w * Hg[k].reshape(w.shape)) for k, w in weights])
+    return Sensitivities(outputs, list(parameters), g.theta0, values, dY, wall, hist, own)
 
 
 def _derivatives(g: _Graph, weights, mode: str, history: bool = False):
+    """(dY, the graph's histories, dH): one Function evaluation gives the histories with the derivatives."""
     th = ca.MX.sym("theta", g.theta0.size)
-    hist = dict(zip(("tension", "alpha", "beta", "u_end"), g.function(th)))
+    hist = dict(zip(HISTORIES, g.function(th)))
     if mode == "forward":
         keys = sorted({k for k, _ in weights} | ({"tension"} if history else set()))
-        J = ca.Function("dH", [th], [ca.jacobian(ca.vec(hist[k]), th) for k in keys])
-        dH = dict(zip(keys, (np.asarray(j) for j in J.call([g.theta0]))))
-        return np.array([np.ravel(w, order="F") @ dH[k] for k, w in weights]), dH
+        J = ca.Function("dH", [th], [hist[k] for k in HISTORIES] + [ca.jacobian(ca.vec(hist[k]), th) for k in keys])
+        res = [np.asarray(r) for r in J.call([g.theta0])]
+        dH = dict(zip(keys, res[len(HISTORIES) :]))
+        dY = np.array([np.ravel(w, order="F") @ dH[k] for k, w in weights])
+        return dY, dict(zip(HISTORIES, res)), dH
     # one reverse sweep per output (ca.gradient is reverse mode): the backward CVODES integration
     grads = [ca.gradient(ca.dot(ca.DM(w.reshape(hist[k].shape, order="F")), hist[k]), th) for k, w in weights]
-    return np.asarray(ca.Function("dY", [th], [ca.horzcat(*grads).T])(g.theta0)), None
+    res = ca.Function("dY", [th], [hist[k] for k in HISTORIES] + [ca.horzcat(*grads).T]).call([g.theta0])
+    return np.asarray(res[-1]), dict(zip(HISTORIES, (np.asarray(r) for r in res))), None
 
 
 def central_differences(

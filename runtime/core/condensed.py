@@ -242,7 +242,8 @@ class CondensedSymbols:
 
 
 def symbolic_functions(model: Model) -> tuple[list[ca.Function], dict]:
-    """condensed_ode, its Jacobian blocks and condensed_outputs (not compiled), all of (x, l, v, a, p, c)."""
+    """condensed_ode, its Jacobian blocks, its reverse derivative and condensed_outputs (not compiled), all of
+    (x, l, v, a, p, c)."""
     s = CondensedSymbols(model)
     # Mr is 6 x 6: solved symbolically (a few hundred operations), so that CasADi differentiates the whole
     # right-hand side itself
@@ -265,7 +266,10 @@ def symbolic_functions(model: Model) -> tuple[list[ca.Function], dict]:
     jac_u = ca.Function("condensed_ode_jac_u", s.inputs + [out], ju, names, ju_names, cse)
     recovered = [s.q, s.qd, qdd, lam]
     outputs = ca.Function("condensed_outputs", s.inputs, recovered, list(INPUTS), ["q", "qd", "qdd", "lam"], cse)
-    return [ode, jac_x, jac_u, outputs], {"condensed_ode": ("condensed_ode_jac_x", "condensed_ode_jac_u")}
+    # adj1_condensed_ode, the reverse derivative that CVODES's backward sweep (sensitivities) evaluates at
+    # every step; without it CasADi forms it from the whole Jacobian, c's 14 x 440 block included (paper n = 10)
+    functions = [ode, jac_x, jac_u, ode.reverse(1), outputs]
+    return functions, {"condensed_ode": ("condensed_ode_jac_x", "condensed_ode_jac_u")}
 
 
 def condensed_functions(model: Model, compiled: bool = True) -> dict[str, ca.Function]:
@@ -283,13 +287,19 @@ def condensed_functions(model: Model, compiled: bool = True) -> dict[str, ca.Fun
     return model_functions(model, "condensed", build, compiled)
 
 
-def condensed_problem(model: Model, actuation: ca.Function, c, compiled: bool = True) -> dict:
-    """The CVODES problem with this run's actuation and data c (a constant); parameters (p, t0) as on the ODE path."""
+def condensed_problem(model: Model, actuation: ca.Function, c, compiled: bool = True, n_theta: int = 0) -> dict:
+    """The CVODES problem with this run's actuation and data c (a constant); parameters (p, t0) as on the ODE path.
+
+    For sensitivities, ``c = None`` makes c a parameter as well, and ``n_theta`` > 0 takes the actuation as
+    ``(t, theta) -> (l, v, a)``: parameters (p, c, theta, t0), so that derivatives flow through c(p).
+    """
     fns = condensed_functions(model, compiled=compiled)
-    tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
+    tau, t0, th = ca.MX.sym("tau"), ca.MX.sym("t0"), ca.MX.sym("theta", n_theta)
     x, p = ca.MX.sym("x", 12 + n_integrals(model.m)), ca.MX.sym("p", len(model.p_names))
-    l, v, a = actuation(tau + t0)
-    return {"t": tau, "x": x, "p": ca.vertcat(p, t0), "ode": fns["condensed_ode"](x, l, v, a, p, ca.DM(c))}
+    cs = ca.MX.sym("c", data_size(model)) if c is None else ca.MX(0, 1)
+    l, v, a = actuation(tau + t0, th) if n_theta else actuation(tau + t0)
+    ode = fns["condensed_ode"](x, l, v, a, p, cs if c is None else ca.DM(c))
+    return {"t": tau, "x": x, "p": ca.vertcat(p, cs, th, t0), "ode": ode}
 
 
 def condensed_scheme(scheme: str = "auto") -> str:
