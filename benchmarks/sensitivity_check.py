@@ -28,7 +28,10 @@ from cableswing.config.overrides import parse_overrides
 from cableswing.core.pipeline import simulate
 
 PARAMS = ["m_c", "I_xx", "E", "L", "rho", "sheave_m", "joint_radius", "amplitude"]
-OUTPUTS = ["peak_tension", "peak_roll"]
+#: cable 1's peak, not the largest cable's: actuator A drives cables 1 and 2 alike, so their peaks tie to the
+#: solver's noise and the largest one changes cable between perturbed runs (measured: under +-1e-4 of rho,
+#: L or m_c), which the differences see as a jump and the derivative at the nominal argmax does not
+OUTPUTS = ["peak_tension_1", "peak_roll"]
 STEPS = (1e-4, 2e-4)
 
 
@@ -42,15 +45,20 @@ def _tight(sc, rtol: float):
     return sc.replace(rtol=rtol, atol=rtol * 1e-3, max_steps=1000000)
 
 
-def _fd_accuracy(derivatives: np.ndarray, fd: dict) -> dict:
+def _fd_accuracy(derivatives: np.ndarray, fd: dict, theta: np.ndarray) -> dict:
     """Relative differences of AD from the differences at the first step, per entry: the largest over all
     entries, and over those where the two steps agree to 1e-5 (truncation and solver noise both small); the
-    two steps' own largest disagreement says how far the differences themselves can be trusted."""
+    two steps' own largest disagreement says how far the differences themselves can be trusted. Entries
+    with an elasticity near 0 (rho: 1e-4) have noisy differences, so the gradient's error is also given
+    against its size: the largest elasticity difference over the largest elasticity (AD and FD alike)."""
     f1, f2 = fd[STEPS[0]], fd[STEPS[1]]
     steps = np.abs(f1 - f2) / np.abs(f1)
     rel = np.abs(derivatives - f1) / np.abs(f1)
     ok = steps <= 1e-5
+    e_ad, e_fd, e_fd2 = (d * theta for d in (derivatives, f1, f2))
     return {
+        "max_elasticity_diff_over_largest": float(np.abs(e_ad - e_fd).max() / np.abs(e_fd).max()),
+        "fd_steps_elasticity_diff_over_largest": float(np.abs(e_fd - e_fd2).max() / np.abs(e_fd).max()),
         "max_rel_diff": float(rel.max()),
         "max_rel_diff_where_fd_accurate": float(rel[ok].max()) if ok.any() else None,
         "fd_accurate_entries": f"{int(ok.sum())}/{ok.size}",
@@ -72,8 +80,10 @@ def gradient_cost(reduction: str = "none", quick: bool = False, rtol: float = 1e
     warm = sc.replace(t_end=0.1)
     simulate(warm, model=model)
     local_sensitivities(warm, PARAMS, ["peak_tension"], mode="adjoint", model=model)
-    _, t_sim = _timed(simulate, sc, model=model)
+    ds, t_sim = _timed(simulate, sc, model=model)
     fast, t_grad = _timed(local_sensitivities, sc, PARAMS, ["peak_tension"], mode="adjoint", model=model)
+    # checked as the peak of the cable that has it (the same derivative), see OUTPUTS
+    check_output = f"peak_tension_{int(np.argmax(ds.tension.values.max(axis=0))) + 1}"
     out = {
         "case": f"paper-swing eta=1e-4 reduction={reduction}" + (" n=2 t_end=2 (quick)" if quick else ""),
         "parameters": PARAMS,
@@ -86,12 +96,15 @@ def gradient_cost(reduction: str = "none", quick: bool = False, rtol: float = 1e
     if not check:
         return out
     tight = _tight(sc, rtol)
-    ad = local_sensitivities(tight, PARAMS, ["peak_tension"], mode="adjoint", model=model)
+    ad = local_sensitivities(tight, PARAMS, [check_output], mode="adjoint", model=model)
     fd = {rel: central_differences(tight, PARAMS, ad.outputs, rel, model) for rel in STEPS}
     out.update(
+        checked_as=check_output,
         fd_rtol=rtol,
-        accuracy_at_case_rtol=_fd_accuracy(fast.derivatives, fd),
-        accuracy_at_fd_rtol=_fd_accuracy(ad.derivatives, fd),
+        accuracy_at_case_rtol=_fd_accuracy(fast.derivatives, fd, fast.theta),
+        accuracy_at_fd_rtol=_fd_accuracy(ad.derivatives, fd, fast.theta),
+        elasticities_fd=(fd[STEPS[0]] * fast.theta / ad.values[:, None]).ravel().tolist(),
+        elasticities_ad=ad.elasticities.ravel().tolist(),
     )
     return out
 
