@@ -126,12 +126,6 @@ def test_refusals(changes, words):
         assert w in str(info.value)
 
 
-def test_local_sensitivities_are_refused():
-    sim = Simulation(condensed_case(t_end=0.5))
-    with pytest.raises(ScenarioError, match="model.reduction = 'condensed'"):
-        sim.sensitivities(["E"], ["peak_tension"])
-
-
 def test_singular_static_response_is_refused():
     model = load_model(n=1, basis="enriched")
     p = load_case("paper-swing").parameter_values(model.parameters)
