@@ -412,7 +412,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--compare-converged",
         action="store_true",
-        help="also run the converged model (enriched, n = 12, Radau at rtol 1e-8): tensions_vs_converged.png",
+        help="also run the converged model (enriched, n = 4, Radau at rtol 1e-8): tensions_vs_converged.png",
     )
     s.set_defaults(func=cmd_simulate)
     s = sub.add_parser("statics", help="static equilibrium: tension and end displacement per cable")

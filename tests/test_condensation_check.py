@@ -99,7 +99,7 @@ def test_cli_json_against_the_converged_model():
     out = subprocess.run([*cmd, "--reference", "converged", "--json"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     res = json.loads(out.stdout)
-    assert res["reference"] == "converged" and res["full"]["model"] == "m4s3-enriched-n12-linear"
+    assert res["reference"] == "converged" and res["full"]["model"] == "m4s3-enriched-n4-linear"
     assert res["full"]["integrator"] == "radau" and res["condensed"]["n"] == 1
     assert res["tension"]["max_N"] < res["threshold_N"]
     out = subprocess.run([*cmd, "--threshold", "-1"], capture_output=True, text=True)

@@ -2,16 +2,16 @@
 
 The paper's basis at n = 10 drifts out of phase with the converged tensions (its platform frequencies are
 about 1 % off), so its tension extremes agree while its pointwise tensions do not: judge a model against
-the converged one. The converged model here is the largest enriched model shipped in generated/, on
-Radau at a tight tolerance; :data:`CONVERGED_ERROR_N` says how far it is from the converged reference
-(enriched n = 16, rtol 1e-10), which the runtime does not ship.
+the converged one. The converged model here is an enriched model shipped in generated/, on Radau at a
+tight tolerance; :data:`CONVERGED_ERROR_N` says how far it is from the converged reference (enriched
+n = 16, rtol 1e-10), which the runtime does not ship.
 
 Examples
 --------
 >>> from cableswing.config.cases import load_case
 >>> sc = converged_scenario(load_case("paper-swing"))
 >>> sc.model.basis, sc.model.n, sc.solver.integrator
-('enriched', 12, 'radau')
+('enriched', 4, 'radau')
 """
 
 from __future__ import annotations
@@ -20,20 +20,24 @@ import numpy as np
 
 from ..config.scenario import Scenario
 
-#: the converged model's structure: the enriched basis holds the cables' static shape exactly at any n,
-#: and n = 12 is the largest shipped
-CONVERGED_MODEL = {"basis": "enriched", "n": 12, "reduction": "none"}
+#: the converged model's structure. The enriched basis holds the cables' static shape exactly at any n;
+#: measured on paper-swing with eta = 1e-4 s against n = 16 (Radau, rtol 1e-8; benchmarks/default_model.py):
+#: n = 4 0.27 N in 2.4 s, n = 8 0.34 N in 6.4 s, n = 10 0.35 N in 2.9 s, n = 12 0.39 N in 5.2 s (2 shared
+#: cores). Undamped, Radau resolves the cable modes' ringing for all 20 s: 561635 steps at n = 4 (112 s on
+#: the loaded machine), and n = 12 had not finished after 25 min, which rules it out for `make demo`.
+CONVERGED_MODEL = {"basis": "enriched", "n": 4, "reduction": "none"}
 #: its solver on the ODE path (the DAE path keeps IDAS, at the same tolerances)
 CONVERGED_SOLVER = {"integrator": "radau", "rtol": 1e-8, "atol": 1e-11}
 #: max |T - T_ref| over time and cables of the converged model against enriched n = 16, CVODES rtol 1e-10,
-#: on paper-swing (20 s), by eta [s] (benchmarks/default_model.py --ns 12 --integrators radau --rtols 1e-8).
-#: With eta = 1e-4 s: 0.39 N; rtol 1e-7 gives 0.59 N, 1e-6 2.3 N; n = 10 at 1e-8 0.35 N for half the time.
-CONVERGED_ERROR_N = {1e-4: 0.39}
+#: on paper-swing (20 s), by eta [s] (benchmarks/default_model.py --ns 4 --integrators radau --rtols 1e-8);
+#: rtol 1e-7 gives 0.41 N, 1e-6 1.5 N. Undamped not measured: the n = 16 reference did not finish in 70 min
+#: on the loaded machine (n = 1 differs from this model by 4.4 N there, the cable ringing after the break).
+CONVERGED_ERROR_N = {1e-4: 0.27}
 POSE = ("x", "y", "z", "alpha", "beta", "gamma")
 
 
 def converged_scenario(sc: Scenario) -> Scenario:
-    """The same scenario on the converged model (enriched basis, n = 12, no condensation, tight tolerance)."""
+    """The same scenario on the converged model (enriched basis, n = 4, no condensation, tight tolerance)."""
     solver = dict(CONVERGED_SOLVER)
     if sc.solver.method != "ode":
         del solver["integrator"]
