@@ -115,6 +115,21 @@ def run_study(sc, samples: int, workers: int, out: Path | None = None) -> tuple[
     return ds, time.perf_counter() - t0
 
 
+def reference_study(folder: Path, ds: xr.Dataset, samples: int, workers: int) -> tuple[xr.Dataset, float]:
+    """The full model's study: a finished study.nc in ``folder`` is read (its X must be ``ds``'s), else run there.
+
+    Read rather than resumed, because the full study takes an hour or more here (4397 s with Radau, load 7 to
+    14) and a study file written by an earlier version of the runner is refused on resume as a different study.
+    """
+    done = folder / "study.nc"
+    if done.exists():
+        full = xr.load_dataset(done)
+        if full.sizes["run"] == ds.sizes["run"] and np.array_equal(full.X.values, ds.X.values):
+            return full, float(full.attrs.get("wall_s", float("nan")))
+        raise ValueError(f"{done}: not the same samples as the condensed study; move it away to rerun it")
+    return run_study(full_case(), samples, workers, folder)
+
+
 def compare(a: xr.Dataset, b: xr.Dataset) -> list[dict]:
     """S1 and ST of two studies of the same samples, per output and parameter, and whether they agree."""
     rows = []
@@ -139,7 +154,7 @@ def sobol_condensed(quick: bool, reference: str | Path | None = None, workers: i
     res.update(runs=int(ds.sizes["run"]), wall_s=wall, failed=int((ds.status.values == gs.FAILED).sum()))
     res["one_run_path_estimate_s"] = wall * res["breakdown_ms"]["speedup"]
     ref_dir = Path(reference) if reference else Path(f"results/study-full-radau-N{samples}")
-    full, full_wall = run_study(full_case(), samples, workers, ref_dir)
+    full, full_wall = reference_study(ref_dir, ds, samples, workers)
     res["full"] = {"model": "full, paper n = 10, radau", "wall_s": full_wall, "folder": str(ref_dir)}
     res["indices"] = compare(ds, full) if "S1" in full and "S1" in ds else []
     res["agree"] = sum(r["S1"][4] and r["ST"][4] for r in res["indices"])

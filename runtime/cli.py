@@ -532,9 +532,9 @@ ERRORS = (CableswingError,)
 
 
 def main(argv=None) -> int:
-    args = parser().parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="cableswing: %(message)s", stream=sys.stderr)
     try:
+        args = parser().parse_args(argv)
+        logging.basicConfig(level=logging.INFO, format="cableswing: %(message)s", stream=sys.stderr)
         return args.func(args)
     except ERRORS as exc:
         print(f"cableswing: error: {exc}", file=sys.stderr)

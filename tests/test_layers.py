@@ -35,7 +35,7 @@ LAYERS = [
     ("cableswing.core",),
     ("cableswing.analysis",),
     ("cableswing.simulation", "cableswing.study", "cableswing.optimization"),
-    ("cableswing.cli",),
+    ("cableswing.cli", "cableswing.__main__"),
 ]
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-CLI = [sys.executable, "-m", "cableswing.cli"]
+CLI = [sys.executable, "-m", "cableswing"]
 SHORT = ["--case", "paper-swing", "--set", "n=2", "--set", "t_end=0.5", "--set", "eta=1e-4"]
 #: undamped n = 10 over 20 s: about 15 s of integration, long enough to be interrupted in it
 LONG = ["--case", "paper-swing", "--set", "t_end=20"]
@@ -103,7 +103,7 @@ def test_ctrl_c_is_an_interruption_at_any_phase(tmp_path, delay):
 
 def test_a_closed_pipe_is_no_error():
     res = subprocess.run(
-        f"{sys.executable} -m cableswing.cli statics --case paper-swing --json | head -1",
+        f"{sys.executable} -m cableswing statics --case paper-swing --json | head -1",
         shell=True,
         capture_output=True,
         text=True,
