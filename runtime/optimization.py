@@ -20,7 +20,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .analysis.actuator_chain import ChainLimits, binding_limits, shortest_time, solve_chain
+from .analysis.actuator_chain import binding_limits, shortest_time, solve_chain
 from .analysis.motion_ocp import Problem, Solution, solve
 from .analysis.motion_plant import actuator_map, condensed_plant, periodic_orbit, rest_state
 from .config.cases import load_scenario
@@ -80,8 +80,7 @@ class Optimization:
         self.free = list(self.goal.free) if self.goal.free is not None else list(self.names)
         self.targets = [self.goal.target.get(n) or self._hold(n) for n in self.names]
         self.starts = [self.goal.start.get(n) for n in self.names]
-        self.limits = ChainLimits(**{k: getattr(self.goal.limits, k) for k in ("jerk", "acceleration", "velocity")})
-        self.limits = ChainLimits(**{**self.limits.__dict__, "stroke": self.goal.limits.stroke})
+        self.limits = self.goal.limits
         self.period = steady_period(self.targets, "target")
         self.start_period = steady_period([p for p in self.starts if p is not None], "start")
         self._check_motions()

@@ -13,11 +13,11 @@ import pytest
 from scipy.linalg import expm
 
 import cableswing as cs
-from cableswing.analysis.actuator_chain import ChainLimits, shortest_time, solve_chain
+from cableswing.analysis.actuator_chain import shortest_time, solve_chain
 from cableswing.analysis.motion_ocp import OptimizationError, Problem, interval_function, simulate_intervals, solve
 from cableswing.analysis.motion_plant import Plant
 from cableswing.config.checks import ProfileError, ScenarioError
-from cableswing.config.goals import goal_from_dict
+from cableswing.config.goals import Limits, goal_from_dict
 from cableswing.config.profiles import SplicedProfile
 
 OMEGA, K = 2 * math.pi * 1.3, 1.0e4  # the single mode: 1.3 Hz, spring stiffness N/m (unit mass)
@@ -49,7 +49,7 @@ def exact_end_state(jerk: np.ndarray, T: float) -> np.ndarray:
 
 def rest_to_rest(D=0.1, T=1.7, N=24, jerk=50.0) -> Problem:
     s0, s1 = np.zeros((1, 3)), np.array([[D, 0.0, 0.0]])
-    lim = ChainLimits(jerk=jerk)
+    lim = Limits(jerk=jerk)
     return Problem(
         single_mode(), np.zeros(2), s0, np.array([D, 0.0]), s1, T, [0], [lim], intervals=N, substeps=8, tol=1e-12
     )
@@ -156,6 +156,6 @@ def test_shipped_goals_pass_their_checks_on_paper_swing(name):
 def test_shortest_start_from_a_free_position_is_bang_bang(jerk):
     # from rest anywhere to (v, a) = (V, 0): jerk +J then -J for T/2 each, V = J (T/2)^2, so T = 2 sqrt(V / J)
     V = 0.2 * 2 * math.pi * 0.1
-    lim = ChainLimits(jerk=jerk, stroke=(-0.3, 0.3))
+    lim = Limits(jerk=jerk, stroke=(-0.3, 0.3))
     T = shortest_time([0.0, 0.0, 0.0], [0.0, V, 0.0], 30, lim, 10.0, free_l0=True, rel=1e-5)
     assert T == pytest.approx(2 * math.sqrt(V / jerk), rel=1e-4)

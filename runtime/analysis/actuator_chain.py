@@ -18,26 +18,19 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import replace
 
 import numpy as np
+
+from ..config.goals import Limits
 
 #: LIMIT names in the order they are relaxed to find the one that binds
 LIMITS = ("jerk", "acceleration", "velocity", "stroke")
 
 
-@dataclass(frozen=True)
-class ChainLimits:
-    """Bounds on one actuator: |j| <= jerk, |a| <= acceleration, |v| <= velocity, stroke[0] <= l <= stroke[1]."""
-
-    jerk: float = np.inf
-    acceleration: float = np.inf
-    velocity: float = np.inf
-    stroke: tuple = (-np.inf, np.inf)
-
-    def without(self, name: str) -> ChainLimits:
-        free = (-np.inf, np.inf) if name == "stroke" else np.inf
-        return ChainLimits(**{**self.__dict__, name: free})
+def without(lim: Limits, name: str) -> Limits:
+    """``lim`` with limit ``name`` lifted."""
+    return replace(lim, **{name: (-np.inf, np.inf) if name == "stroke" else np.inf})
 
 
 def chain_step(h):
@@ -67,7 +60,7 @@ def node_matrices(N: int, h: float) -> tuple[np.ndarray, np.ndarray]:
     return E, G
 
 
-def solve_chain(s0, s1, T: float, N: int, lim: ChainLimits, free_l0: bool = False):
+def solve_chain(s0, s1, T: float, N: int, lim: Limits, free_l0: bool = False):
     """Jerks (N,) from s0 to s1 in time T within ``lim``, or None if there are none.
 
     The least-norm jerks reaching s1 (a smooth start) when they keep the limits, else a vertex of the
@@ -115,7 +108,7 @@ def _chain_lp(s0, E, G, b, N, lim, linprog, free_l0):
     return res.x[:N] if res.status == 0 else None
 
 
-def _within(s: np.ndarray, j: np.ndarray, lim: ChainLimits, rtol: float = 1e-9) -> bool:
+def _within(s: np.ndarray, j: np.ndarray, lim: Limits, rtol: float = 1e-9) -> bool:
     def ok(x, bound):
         return np.all(np.abs(x) <= bound * (1 + rtol))
 
@@ -128,12 +121,12 @@ def _within(s: np.ndarray, j: np.ndarray, lim: ChainLimits, rtol: float = 1e-9) 
     )
 
 
-def binding_limits(s0, s1, T: float, N: int, lim: ChainLimits, free_l0: bool = False) -> list[str]:
+def binding_limits(s0, s1, T: float, N: int, lim: Limits, free_l0: bool = False) -> list[str]:
     """The limits whose removal alone makes the chain problem feasible (empty: none alone suffices)."""
-    return [name for name in LIMITS if solve_chain(s0, s1, T, N, lim.without(name), free_l0) is not None]
+    return [name for name in LIMITS if solve_chain(s0, s1, T, N, without(lim, name), free_l0) is not None]
 
 
-def shortest_time(s0, s1, N: int, lim: ChainLimits, T_high: float, free_l0: bool = False, rel: float = 1e-3):
+def shortest_time(s0, s1, N: int, lim: Limits, T_high: float, free_l0: bool = False, rel: float = 1e-3):
     """The shortest T in (0, T_high] for which the chain problem is feasible, by bisection; None if none is."""
     if solve_chain(s0, s1, T_high, N, lim, free_l0) is None:
         return None

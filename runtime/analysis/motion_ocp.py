@@ -53,7 +53,7 @@ class Problem:
     s_join: np.ndarray
     t_s: float
     free: list
-    limits: list  # ChainLimits per actuator
+    limits: list  # the goal's Limits per actuator
     tension: tuple = (-np.inf, np.inf)
     weights: dict = field(default_factory=lambda: {"residual": 1.0})
     t_min: float | None = None  # the time is a decision in [t_min, t_s] when weights["time"] > 0
