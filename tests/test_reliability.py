@@ -18,6 +18,9 @@ import pytest
 import xarray as xr
 
 CLI = [sys.executable, "-m", "cableswing"]
+#: a suite started from a shell without job control inherits SIGINT ignored, and Python then installs no
+#: KeyboardInterrupt handler in the CLI it starts: the interrupt tests reset SIGINT for their subprocesses
+SIGINT_DEFAULT = {"preexec_fn": lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)}
 SHORT = ["--case", "paper-swing", "--set", "n=2", "--set", "t_end=0.5", "--set", "eta=1e-4"]
 #: undamped n = 10 over 20 s: about 15 s of integration, long enough to be interrupted in it
 LONG = ["--case", "paper-swing", "--set", "t_end=20"]
@@ -43,7 +46,11 @@ def _wait_for(path: Path, text: str, proc, limit: float = 120.0) -> None:
 def test_a_second_writer_is_refused_and_the_first_result_is_whole(tmp_path):
     out = tmp_path / "run"
     first = subprocess.Popen(
-        [*CLI, "simulate", *LONG, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [*CLI, "simulate", *LONG, "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **SIGINT_DEFAULT,
     )
     try:
         _wait_for(tmp_path / ".run.lock", "pid", first)
@@ -90,7 +97,11 @@ def test_ctrl_c_is_an_interruption_at_any_phase(tmp_path, delay):
     assert run("simulate", *SHORT, "--no-plots", "--out", str(out)).returncode == 0
     before = (out / "result.nc").read_bytes()
     proc = subprocess.Popen(
-        [*CLI, "simulate", *LONG, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [*CLI, "simulate", *LONG, "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **SIGINT_DEFAULT,
     )
     time.sleep(delay)
     proc.send_signal(signal.SIGINT)
@@ -120,6 +131,7 @@ def test_an_interrupted_pool_study_stops_cleanly_every_time(tmp_path):
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
+            **SIGINT_DEFAULT,
         )
         time.sleep(8.0)
         proc.send_signal(signal.SIGINT)
