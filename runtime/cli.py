@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import interrupts
 from .analysis.amplitude_sweep import amplitude_study, first_departure
 from .analysis.condensation_check import REFERENCES, THRESHOLD_N
 from .analysis.converged import converged_error
@@ -529,19 +530,28 @@ def parser() -> argparse.ArgumentParser:
 
 
 ERRORS = (CableswingError,)
+INTERRUPTED = "cableswing: interrupted; nothing was written"
 
 
 def main(argv=None) -> int:
+    """Run the command line ``argv`` (default: ``sys.argv[1:]``); the exit status."""
+    try:
+        return _run_command(argv)
+    except KeyboardInterrupt:
+        print(INTERRUPTED, file=sys.stderr)
+        return 130
+
+
+def _run_command(argv) -> int:
     try:
         args = parser().parse_args(argv)
         logging.basicConfig(level=logging.INFO, format="cableswing: %(message)s", stream=sys.stderr)
         return args.func(args)
     except ERRORS as exc:
+        if interrupts.pressed():  # the failure is the interrupt's doing (CasADi reports one as a failed solve)
+            raise KeyboardInterrupt from None
         print(f"cableswing: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("cableswing: interrupted; nothing was written", file=sys.stderr)
-        return 130
     except BrokenPipeError:
         # the reader (`| head`) has gone: say nothing more, and keep Python from failing on the flush at exit
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

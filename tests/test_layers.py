@@ -2,7 +2,7 @@
 
 Layers, bottom first (a module may import its own layer and those below):
 
-    settings, errors < config < io < core < analysis < simulation, study < cli
+    settings, errors, interrupts < config < io < core < analysis < simulation, study < cli
 
 ``cableswing.generated`` (the conventions of the generated folder) is below
 them all; ``cableswing.modeling`` (SymPy) may import only itself and
@@ -29,7 +29,7 @@ PACKAGES = {
 }
 LAYERS = [
     ("cableswing.generated",),
-    ("cableswing.settings", "cableswing.errors"),
+    ("cableswing.settings", "cableswing.errors", "cableswing.interrupts"),
     ("cableswing.config",),
     ("cableswing.io",),
     ("cableswing.core",),

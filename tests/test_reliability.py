@@ -112,6 +112,42 @@ def test_ctrl_c_is_an_interruption_at_any_phase(tmp_path, delay):
     assert sorted(p.name for p in tmp_path.iterdir()) == [".run.lock", "run"]
 
 
+#: a Ctrl-C that lands where a library does not pass it on, as measured: CasADi's argument conversion
+#: swallowed one (the run went on and wrote its result), a dataclass's __set_name__ turned one into a RuntimeError
+LOST_CTRL_C = """
+import os, signal, sys, time
+import cableswing.core.initial_state as where
+from cableswing.__main__ import main
+solve = where.static_equilibrium
+def interrupted_inside(*args):
+    try:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(5)
+    except KeyboardInterrupt as exc:
+        if sys.argv[1] == "converted":
+            raise RuntimeError("a library's own error") from exc
+    return solve(*args)
+where.static_equilibrium = interrupted_inside
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.parametrize("fate", ["swallowed", "converted"])
+def test_a_ctrl_c_a_library_loses_still_interrupts(tmp_path, fate):
+    out = tmp_path / "run"
+    res = subprocess.run(
+        [sys.executable, "-c", LOST_CTRL_C, fate, "simulate", *SHORT, "--no-plots", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        **SIGINT_DEFAULT,
+    )
+    assert res.returncode == 130, res.stderr[-2000:]
+    assert res.stderr.count("interrupted") == 1
+    no_traceback(res)
+    assert not out.exists()
+
+
 def test_a_closed_pipe_is_no_error():
     res = subprocess.run(
         f"{sys.executable} -m cableswing statics --case paper-swing --json | head -1",

@@ -58,6 +58,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .. import interrupts
 from ..config.ranges import RangesError, StudyParameter, apply_sample, load_ranges, parse_ranges
 from ..config.scenario import Scenario
 from ..core.condensed_runs import CondensedRuns, structure_key
@@ -455,6 +456,7 @@ def _run(d, evaluate, path, workers, scheduler, progress, resume, checkpoint_s, 
                 with closing(evaluate_rows(evaluate, ds.X.values, rows, workers, scheduler)) as batches:
                     for batch in batches:
                         _record(ds, batch)
+                        interrupts.check()
                         bar.set_postfix_str(f"{_counts(ds)['failed']} failed", refresh=False)
                         bar.update(len(batch))
                         if callback is not None:

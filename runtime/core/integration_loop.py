@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from .. import interrupts
 from ..config.sections import SolverSection
 from ..errors import CableswingError
 
@@ -214,6 +215,7 @@ def run_chunks(
         xdot = None
         if restart:
             args["z0"], xdot = restart(t0, x)
+        interrupts.check()
         tic = _time.perf_counter()
         try:
             with ctrl_c() as pressed:

@@ -29,6 +29,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from .. import interrupts
 from ..errors import CableswingError
 from .atomic import umask
 
@@ -82,6 +83,7 @@ def result_folder(folder: str | Path) -> Iterator[Path]:
         tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
         try:
             yield tmp
+            interrupts.check()  # a Ctrl-C that what it interrupted swallowed: still nothing is published
             os.chmod(tmp, 0o777 & ~umask())
             _swap(tmp, folder)
         finally:
