@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, field, fields
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -183,12 +184,25 @@ def _check_taut_equilibrium(joints: list[list[float]]) -> None:
     smallest tension" for a unit weight. Without this check Newton's method found no statics and said why
     only vaguely (collinear joints off the centroid, a joint on the hull's edge).
     """
+    b = np.asarray(joints, float)[:, :2]
+    shape = np.round(b / max(float(np.abs(b).max()), 1e-300), 12)  # the answer does not depend on the size
+    if not _taut_layout(tuple(map(tuple, shape.tolist()))):
+        raise ScenarioError(
+            f"model.joints = {np.round(np.asarray(joints, float), 6).tolist()}: no static equilibrium has every "
+            "cable taut, because the platform's centroid (x = y = 0) is not strictly inside the joints' outline "
+            "seen from above (for two cables: strictly between them); move the joints around the centroid"
+        )
+
+
+# a study or a gradient validates the same layout, perhaps scaled (joint_radius), once per run: the programme
+# took 3 ms of a condensed run's 44 (paper-swing), and 1 s of a condensed gradient's 16 scenario changes
+@lru_cache(maxsize=64)
+def _taut_layout(shape: tuple[tuple[float, float], ...]) -> bool:
     from scipy.optimize import linprog
 
-    b = np.asarray(joints, float)[:, :2]
+    b = np.asarray(shape, float)
     m = len(b)
-    scale = max(float(np.abs(b).max()), 1e-300)
-    A_eq = np.vstack([np.r_[np.ones(m), 0.0], np.c_[b.T / scale, np.zeros(2)]])
+    A_eq = np.vstack([np.r_[np.ones(m), 0.0], np.c_[b.T, np.zeros(2)]])
     A_ub = np.c_[-np.eye(m), np.ones(m)]  # t <= T_i
     res = linprog(
         np.r_[np.zeros(m), -1.0],
@@ -199,12 +213,7 @@ def _check_taut_equilibrium(joints: list[list[float]]) -> None:
         bounds=[(0, None)] * m + [(0, 1)],
         method="highs",
     )
-    if res.status != 0 or -res.fun < 1e-9:
-        raise ScenarioError(
-            f"model.joints = {np.round(np.asarray(joints, float), 6).tolist()}: no static equilibrium has every "
-            "cable taut, because the platform's centroid (x = y = 0) is not strictly inside the joints' outline "
-            "seen from above (for two cables: strictly between them); move the joints around the centroid"
-        )
+    return res.status == 0 and -res.fun >= 1e-9
 
 
 def check_reduction(reduction: str, constraint: str, method: str = "ode", integrator: str = "cvodes") -> None:

@@ -23,6 +23,12 @@ samples most of the rest. Building the integrators again when the actuation
 changes costs no measurable time (45 against 44 ms), so the actuation stays
 numbers and the outputs stay bit-identical (benchmarks/study_bench.py).
 
+Most of the recovery was not the compiled code but CasADi converting the
+numpy state history to a DM element by element: called through buffers
+(:class:`~cableswing.core.buffered_call.BufferedCall`), the actuation on the
+grid, the tensions and u_end took 5.0 instead of 13.2 ms a run (the same
+values, bit for bit; measured side by side in one process).
+
 A runner is valid for every scenario with the same :func:`structure_key`:
 same model, solver options, t_end and break points; the parameters and the
 actuation's numbers may differ.
@@ -37,6 +43,7 @@ import numpy as np
 import xarray as xr
 
 from ..config.scenario import Scenario
+from .buffered_call import BufferedCall
 from .condensed import (
     condensation_data,
     condensed_functions,
@@ -65,7 +72,7 @@ class Driven:
     """What one actuation fixes: its function, its values on the grid, the CVODES problem and integrators."""
 
     act: ca.Function
-    lva: tuple  # (l, v, a) on the output grid, DM (m, K)
+    lva: tuple  # (l, v, a) on the output grid, arrays (K, m)
     dae: dict
     integrators: dict
 
@@ -86,16 +93,12 @@ class CondensedRuns:
         breaks = sc.actuation().breakpoints(sc.t_end)
         self.grid, self.segs = output_segments(sc.t_end, opts.dt, breaks, chunk=sc.t_end)
         self.scheme = condensed_scheme(opts.scheme)
-        self.recovered = self._recovered().map(len(self.grid))
+        K = len(self.grid)
+        # p and c, and p, shared by the samples rather than repeated; u_end by the model's own function, as the
+        # one-run path computes it (bit for bit)
+        self.recovered = BufferedCall(self.fns["condensed_outputs"].map("recovered", "serial", K, [4, 5], []))
+        self.u_end = BufferedCall(model["cable_end_displacement"].map("u_end", "serial", K, [5], []))
         self.driven: dict[str, Driven] = {}
-
-    def _recovered(self) -> ca.Function:
-        """(x, l, v, a, p, c) -> (lam, u_end): only what the outputs read, so little leaves CasADi per run."""
-        outputs = self.fns["condensed_outputs"]
-        ins = [ca.MX.sym(n, outputs.sparsity_in(i)) for i, n in enumerate(outputs.name_in())]
-        q, qd, _, lam = outputs(*ins)
-        u_end = self.model["cable_end_displacement"](q, qd, *ins[1:5])
-        return ca.Function("recovered", ins, [lam, u_end], outputs.name_in(), ["lam", "u_end"])
 
     def _driven(self, sc: Scenario) -> Driven:
         actuation = sc.actuation()
@@ -104,7 +107,8 @@ class CondensedRuns:
             if len(self.driven) >= self.keep:
                 self.driven.pop(next(iter(self.driven)))
             act = actuation.function()
-            lva = act.map(len(self.grid))(self.grid)
+            K, m = len(self.grid), self.model.m
+            lva = tuple(r.reshape(K, m) for r in BufferedCall(act.map("act_grid", "serial", K, [], []))(self.grid))
             x = ca.MX.sym("x", 12 + n_integrals(self.model.m))
             p, c = ca.MX.sym("p", len(self.model.p_names)), ca.MX.sym("c", data_size(self.model))
             tau, t0 = ca.MX.sym("tau"), ca.MX.sym("t0")
@@ -118,8 +122,8 @@ class CondensedRuns:
         model, opts, grid = self.model, self.opts, self.grid
         p, d = sc.parameter_values(model.parameters), self._driven(sc)
         L, V, A = d.lva
-        check_sheaves_stay_on_cable(sc, np.asarray(L).T)
-        l0, v0 = np.asarray(L[:, 0]).ravel(), np.asarray(V[:, 0]).ravel()
+        check_sheaves_stay_on_cable(sc, L)
+        l0, v0 = L[0].copy(), V[0].copy()
         st = static_equilibrium(model, p, l0)
         qd0 = initial_velocities(model, p, st.q, l0, v0, opts.start)
         c = condensation_data(model, p)
@@ -129,8 +133,11 @@ class CondensedRuns:
         X, _, wall, steps, stats = run_chunks(
             "cvodes", d.dae, x0, pc, grid, self.segs, opts, scheme=self.scheme, cache=d.integrators
         )
-        # p and c as one column each: a mapped function repeats an input of the unmapped size
-        lam, u_end = (np.asarray(r).T for r in self.recovered(X.T, L, V, A, p, c))
+        q, qd, _, lam = self.recovered(X, L, V, A, p, c)
+        # (time, cable) arrays laid out as the one-run path's are: numpy's sums over time (the rms of u_end)
+        # round differently over another memory order
+        u_end = np.asfortranarray(self.u_end(q, qd, L, V, A, p)[0].reshape(L.shape))
+        lam = np.asfortranarray(lam.reshape(L.shape))
         work, slack = X[:, 12:14] / WORK_SCALE, X[:, 14:] / SLACK_SCALE
         pose = X[:, :6]  # q's pose rows are the states themselves (condensed.static_response)
         tr = Trajectory(grid, pose, None, None, lam, wall, steps, "ode", stats, work, slack)
