@@ -154,3 +154,24 @@ def test_frequencies_from_the_models_own_modes():
     bad = sc.replace(**{"actuators.A.mode_labels": ["twist"]})
     with pytest.raises(cs.ScenarioError, match="actuators.A.mode_labels: no mode of this model is labelled 'twist'"):
         cs.Simulation(bad)
+
+
+def test_studies_and_sweeps_tune_modes_shapers_as_a_simulation_does():
+    """A study holds the nominal rig's shaper while it varies the rig; a sweep run tunes to its own model."""
+    from cableswing.analysis.global_sensitivity import scenario_study
+    from cableswing.analysis.sweep_runs import run_one
+
+    sc = cs.load_case("paper-swing").replace(
+        n=2,
+        t_end=0.5,
+        eta=1e-4,
+        **{"actuators.A": {"cables": [1, 2], "kind": "shaped", "frequencies": "modes", "base": {"kind": "paper"}}},
+    )
+    tuned = cs.Simulation(sc).scenario.actuators["A"]["frequencies"]
+    d, evaluate = scenario_study(sc, "sobol", {"m_c": {"relative": 0.1}}, 2, ("peak_tension",))
+    assert evaluate.scenario.actuators["A"]["frequencies"] == tuned
+    assert d.subject["scenario"]["actuators"]["A"]["frequencies"] == tuned
+    assert np.isfinite(evaluate(d.sample()[0])).all()
+    run = run_one(sc, n=1)
+    assert run.error is None, run.error
+    assert run.ds.tension.shape[0] > 1

@@ -68,6 +68,7 @@ from ..io.analysis_figures import plot_study_indices
 from ..io.result_folder import check_writable, writer_lock
 from ..io.results import write_netcdf
 from .outputs import evaluate_outputs, expand_outputs, output_unit
+from .shaper_tuning import tune_to_modes, untuned_actuators
 from .study_backends import FAILED, OK, PENDING, StudyError, backend_name, check_backend, evaluate_rows
 
 METHODS = ("sobol", "morris")
@@ -518,6 +519,11 @@ def scenario_study(
     """
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
         raise StudyError(f"seed = {seed!r}: expected an integer >= 0")
+    if untuned_actuators(scenario):
+        # a shaper is part of the rig's design: tuned once, to the nominal rig's modes, and held while the
+        # study varies the rig under it
+        spec = scenario.model_spec()
+        scenario = tune_to_modes(scenario, _model(spec["n"], spec["basis"], spec["constraint"], spec["sheaves"]))
     params = _parameters(ranges, scenario)
     names = tuple(expand_outputs(outputs, scenario.model.m, scenario.t_end))
     subject = {"scenario": scenario.to_dict(), "model": scenario.model_description()}

@@ -23,7 +23,9 @@ import numpy as np
 
 from ..config.scenario import Scenario
 from ..core.integration_loop import SlackCableError, SolverError
+from ..core.model import load_model
 from ..core.pipeline import simulate
+from .shaper_tuning import tune_to_modes, untuned_actuators
 
 MEASURES = ("tension_range", "tension_max", "tension_min", "peak_roll")
 
@@ -42,7 +44,10 @@ class Run:
 def run_one(sc: Scenario, **changes) -> Run:
     """Simulate ``sc.replace(**changes)``; a failure is recorded, not raised."""
     try:
-        ds = simulate(sc.replace(**changes))
+        run = sc.replace(**changes)
+        if untuned_actuators(run):  # as cs.Simulation does: shapers tuned to this run's own model
+            run = tune_to_modes(run, load_model(**run.model_spec()))
+        ds = simulate(run)
     except (SlackCableError, SolverError, ValueError) as exc:
         return Run(changes, error=f"{type(exc).__name__}: {exc}")
     return Run(changes, ds, wall_s=float(ds.attrs["solve_wall_s"]))
