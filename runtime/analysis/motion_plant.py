@@ -156,7 +156,6 @@ def periodic_orbit(plant: Plant, motion: ca.Function, period: float, x_guess=Non
     # iteration contracts by the nonlinearity's share per step (measured: 4 plain CVODES runs of 0.2 s on
     # paper-swing), where Newton with CVODES's 12 forward sensitivities of the uncompiled model took 34 s
     J = expm(plant.A * period) - np.eye(plant.n_x)
-    size = max(np.sqrt(2 * plant.energy(x0 - plant.x_static)), 1.0)
     for _ in range(MAX_NEWTON):
         r = np.asarray(F(x0=x0)["xf"]).ravel() - x0
         # the coordinates without stiffness (x, y, gamma of the linear constraints) make J singular: their
