@@ -149,15 +149,46 @@ def on_grid(t0: float, tout: np.ndarray, grid: np.ndarray) -> np.ndarray:
 def _call_chunk(F, kind, dae, tout, opts, args, xdot, extra):
     """One chunk; IDAS's consistency search (IDACalcIC) can fail on values that are consistent already
     to round-off, in which case the chunk restarts from them as given. Returns the result and the
-    integrator that produced it (for its statistics)."""
+    integrator's statistics."""
     try:
-        return F(**args), F
+        return evaluate_integrator(F, args)
     except RuntimeError as exc:
         if kind != "idas" or "IDACalcIC" not in str(exc):
             raise
     given = dict(integrator_options(opts, kind), **extra, calc_ic=False, init_xdot=list(xdot))
     G = ca.integrator("chunk_restart", kind, dae, 0.0, list(tout), given)
-    return G(**args), G
+    return evaluate_integrator(G, args)
+
+
+#: the integrator outputs a chunk reads
+CHUNK_OUTPUTS = ("xf", "zf", "qf")
+
+
+def evaluate_integrator(F: ca.Function, args: dict) -> tuple[dict[str, np.ndarray], dict]:
+    """``F(**args)`` through CasADi's buffer interface: xf, zf and qf as numpy arrays (rows, output times),
+    and the statistics of this call.
+
+    A DM output reaches numpy element by element through Python: 3.4 ms for a condensed run's 18 x 1900
+    states, a tenth of the run, and ten times that for the full model's 86 states; through buffers the
+    integrator writes into the arrays (the same values).
+    """
+    buf, evaluate = F.buffer()
+    held = []  # the buffer holds pointers only
+    for k, name in enumerate(F.name_in()):
+        if name in args:
+            a = np.ascontiguousarray(np.asarray(args[name], float).reshape(-1, order="F"))
+            if a.size != F.nnz_in(k) or F.nnz_in(k) != F.numel_in(k):
+                raise ValueError(f"{F.name()}: input {name} has {a.size} values, expected {F.nnz_in(k)} (dense)")
+            held.append(a)
+            buf.set_arg(k, memoryview(a))
+    out = {}
+    for k, name in enumerate(F.name_out()):
+        if name in CHUNK_OUTPUTS and F.nnz_out(k) == F.numel_out(k) > 0:
+            out[name] = (k, np.zeros(F.nnz_out(k)))
+            buf.set_res(k, memoryview(out[name][1]))
+    evaluate()
+    res = {name: a.reshape(F.size2_out(k), F.size1_out(k)).T for name, (k, a) in out.items()}
+    return res, buf.stats()
 
 
 @contextmanager
@@ -219,7 +250,7 @@ def run_chunks(
         tic = _time.perf_counter()
         try:
             with ctrl_c() as pressed:
-                res, used = _call_chunk(F, kind, dae, tout, opts, args, xdot, extra)
+                res, st = _call_chunk(F, kind, dae, tout, opts, args, xdot, extra)
         except RuntimeError as exc:
             if pressed():  # Ctrl-C inside an evaluation: CasADi reports it as a failed right-hand side
                 raise KeyboardInterrupt from None
@@ -227,7 +258,6 @@ def run_chunks(
                 f"{kind.upper()} failed between t = {t0:g} s and t = {t0 + tout[-1]:g} s: {str(exc).splitlines()[-1]}"
             ) from None
         wall += _time.perf_counter() - tic
-        st = used.stats()
         steps += int(st.get("nsteps", 0))
         for k in ("nfevals", "nlinsetups", "netfails", "nniters"):
             stats[k] = stats.get(k, 0) + int(st.get(k, 0))
