@@ -17,7 +17,7 @@ from cableswing.core.statics import static_equilibrium
 def held():
     """paper-swing at n = 2 with both actuators held, its model, parameters and modes about the statics."""
     sc = cs.load_case("paper-swing").replace(n=2, **{"actuators.A": {"cables": [1, 2], "kind": "constant"}})
-    model = cs.load_model(n=2)
+    model = cs.load_model(**sc.model_spec())
     p = sc.parameter_values(model.parameters)
     l0 = np.zeros(4)
     return sc, model, p, modal_analysis(model, p, l0), static_equilibrium(model, p, l0).q

@@ -28,7 +28,7 @@ the undamped analysis leaves out.
 Examples
 --------
 >>> import cableswing as cs
->>> m = cs.load_model(n=2)
+>>> m = cs.load_model(n=2, basis="paper")  # paper-swing names the paper basis
 >>> res = modal_analysis(m, cs.load_case("paper-swing").parameter_values(m.parameters), [0, 0, 0, 0])
 >>> res.labels[:3], res.frequencies_hz[:3].round(2).tolist()
 (['tilt about x', 'tilt about y', 'bounce'], [2.34, 2.34, 5.59])

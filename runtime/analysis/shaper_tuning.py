@@ -13,7 +13,7 @@ Examples
 >>> import cableswing as cs
 >>> sc = cs.load_case("paper-swing").replace(n=2, **{"actuators.A": {
 ...     "cables": [1, 2], "kind": "shaped", "frequencies": "modes", "base": {"kind": "paper"}}})
->>> tuned = tune_to_modes(sc, cs.load_model(n=2))
+>>> tuned = tune_to_modes(sc, cs.load_model(**sc.model_spec()))
 >>> [round(f, 2) for f in tuned.actuators["A"]["frequencies"]]
 [2.34, 5.59]
 """

@@ -39,6 +39,7 @@ BASES = ("paper", "enriched")
 #: resolve), and the paper basis stays 4.0 to 4.5 kN off at every n <= 12 (a 1 % platform-frequency error
 #: drifting out of phase). The paper basis keeps the paper's n = 10 (paper-swing reproduces the paper).
 DEFAULT_N = {"enriched": 1, "paper": 10}
+DEFAULT_BASIS = "enriched"
 CONSTRAINTS = ("linear", "exact")
 #: "condensed": the cables follow pose and l through their static response (core/condensed.py)
 REDUCTIONS = ("none", "condensed")
@@ -67,7 +68,7 @@ class ModelSection:
     """
 
     n: int = DEFAULT_N["enriched"]  # modes per cable; if not given, DEFAULT_N of the basis
-    basis: str = "enriched"  # "paper" | "enriched": enriched reaches the converged tensions soonest (DEFAULT_N)
+    basis: str = DEFAULT_BASIS  # "paper" | "enriched": enriched reaches the converged tensions soonest (DEFAULT_N)
     constraint: str = "linear"  # "linear" | "exact"
     cables: int = 4
     sheaves_per_cable: Any = 3

@@ -35,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from .. import settings
+from ..config.model_section import DEFAULT_BASIS, DEFAULT_N
 from ..errors import CableswingError
 from ..generated import (
     FORMAT_VERSION,
@@ -235,15 +236,16 @@ def require_models(specs) -> None:
 
 
 def load_model(
-    n: int = 10,
-    basis: str = "paper",
+    n: int | None = None,
+    basis: str = DEFAULT_BASIS,
     constraint: str = "linear",
     sheaves: tuple[int, ...] = PAPER_SHEAVES,
     root: Path | None = None,
 ) -> Model:
     """Load the generated model for these structural choices.
 
-    Looks in ``root`` if given, else in :func:`model_dirs`.
+    The defaults are a scenario's (:mod:`cableswing.config.model_section`): the enriched basis, and ``n``
+    the basis's own default (1 enriched, 10 paper). Looks in ``root`` if given, else in :func:`model_dirs`.
 
     Raises
     ------
@@ -253,6 +255,7 @@ def load_model(
         If a file of it does not match its digest.
     """
     sheaves = tuple(int(s) for s in sheaves)
+    n = DEFAULT_N.get(basis, DEFAULT_N[DEFAULT_BASIS]) if n is None else n
     name = model_name(n, basis, constraint, sheaves)
     roots = [Path(root)] if root else model_dirs()
     for folder in roots:

@@ -10,7 +10,7 @@ Examples
 --------
 >>> from cableswing.core.model import load_model
 >>> from cableswing.config.cases import load_case
->>> model = load_model(n=2)
+>>> model = load_model(n=2, basis="paper")
 >>> p = load_case("paper-swing").parameter_values(model.parameters)
 >>> st = static_equilibrium(model, p, [0, 0, 0, 0])
 >>> [round(t) for t in st.tension]
