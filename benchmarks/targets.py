@@ -51,7 +51,14 @@ class Row:
 #: 2 % too stiff and drifts kilonewtons out of phase) at rtol 2e-7: 1.8 N where the defaults give 6.7 N for the
 #: same 7 ms (README, measured against the converged model)
 CONDENSED = {"reduction": "condensed", "basis": "enriched", "n": 1, "rtol": 2e-7}
+#: the same rows on the Radau IIA at the default rtol 1e-6 (10.7 ms for 1.88 N, against CVODES's 15.6 ms for 1.84 N,
+#: measured in one process)
+CONDENSED_RADAU = {"reduction": "condensed", "basis": "enriched", "n": 1, "integrator": "radau"}
 ROWS = (
+    Row("condensed-radau-eta1e-4", "paper-swing, eta=1e-4, condensed, Radau", {"eta": 1e-4, **CONDENSED_RADAU},
+        0.010, 2.0, "converged", {"eta": 1e-4}),
+    Row("condensed-radau-eta0", "paper-swing, undamped, condensed, Radau", {"eta": 0.0, **CONDENSED_RADAU},
+        0.010, 4.0, "converged", {"eta": 0.0}),
     Row("condensed-eta1e-4", "paper-swing, eta=1e-4, condensed", {"eta": 1e-4, **CONDENSED}, 0.010, 2.0,
         "converged", {"eta": 1e-4}),
     Row("condensed-eta0", "paper-swing, undamped, condensed", {"eta": 0.0, **CONDENSED}, 0.010, 4.0,

@@ -2,7 +2,7 @@
 """Time to accuracy on paper-swing: integration wall time against the tension error, swept over rtol, as a PNG.
 
 Three models, paper basis n = 10, enriched basis n = 8 and the condensed model (enriched n = 1), on CVODES and
-on Radau (the condensed model on CVODES only: the Radau integrator refuses it), each at rtol 1e-4 .. 1e-9
+on Radau, each at rtol 1e-4 .. 1e-9
 (atol = 1e-3 rtol). Left: the error against the converged model (enriched n = 16, rtol 1e-10, run here), what
 a user gets; right: against the same model at rtol 1e-10, the integrator's own error. The targets of
 benchmarks/targets.py are marked where they belong.
@@ -43,8 +43,6 @@ def points(t_end: float, eta: float, rtols, repeat: int) -> list[dict]:
     out = []
     for model, changes in MODELS.items():
         for integrator in INTEGRATORS:
-            if integrator == "radau" and changes.get("reduction") == "condensed":
-                continue  # refused: model.reduction = 'condensed' runs on CVODES only
             for rtol in rtols:
                 c = {**changes, "eta": eta, "integrator": integrator, "rtol": rtol, "atol": 1e-3 * rtol}
                 try:
@@ -141,7 +139,7 @@ def print_curve(res: dict) -> None:
             f"{p['model']:26} {p['integrator']:10} {p['rtol']:>7g} {p['wall_s']:>16.4f} {p['converged']:>13.4g} "
             f"{p['own']:>12.4g}"
         )
-    say(f"  plot: {res['png']} (the condensed model on CVODES only: Radau refuses it)")
+    say(f"  plot: {res['png']}")
 
 
 def main() -> int:

@@ -11,6 +11,7 @@ References:
 from __future__ import annotations
 
 import dataclasses
+import json
 from types import SimpleNamespace
 
 import casadi as ca
@@ -196,8 +197,6 @@ def test_scenario_refuses_radau_where_it_does_not_run():
         load_case("paper-swing").replace(solver="dae", integrator="radau")
     with pytest.raises(ScenarioError, match=r"solver.integrator"):
         load_case("paper-swing").replace(integrator="rk4")
-    with pytest.raises(ScenarioError, match=r"model.reduction = 'condensed' with solver.integrator = 'radau'"):
-        load_case("paper-swing").replace(integrator="radau", reduction="condensed")
     with pytest.raises(ScenarioError, match=r"sensitivities run through CVODES"):
         Simulation(load_case("paper-swing").replace(integrator="radau", n=1)).sensitivities(["E"], ["peak_tension"])
 
@@ -208,6 +207,20 @@ def test_simulate_with_radau_matches_cvodes():
     a, b = ds["radau"].tension.values, ds["cvodes"].tension.values
     assert np.abs(a - b).max() < 1e-6 * np.abs(b).max()
     assert ds["radau"].attrs["n_steps"] < ds["cvodes"].attrs["n_steps"]
+
+
+def test_condensed_model_on_radau_matches_cvodes():
+    """The condensed model's two integrators: the same equations, so the same tensions, pose and work."""
+    case = load_case("paper-swing").replace(
+        reduction="condensed", basis="enriched", n=1, t_end=3, eta=1e-4, rtol=1e-9, atol=1e-12
+    )
+    ds = {k: Simulation(case, integrator=k).run().ds for k in ("cvodes", "radau")}
+    a, b = ds["radau"], ds["cvodes"]
+    assert np.abs(a.tension.values - b.tension.values).max() < 1e-6 * np.abs(b.tension.values).max()
+    assert np.abs(a.alpha.values - b.alpha.values).max() < 1e-6 * np.abs(b.alpha.values).max()
+    assert np.abs(a.u_end.values - b.u_end.values).max() < 1e-6 * np.abs(b.u_end.values).max()
+    assert json.loads(a.attrs["solver_stats"])["scheme"] == "radau5" != json.loads(b.attrs["solver_stats"])["scheme"]
+    assert json.loads(a.attrs["energy_balance"])["relative"] < 1e-8  # the actuators' work is the energy gained
 
 
 @pytest.mark.parametrize("h", [1e-4, 5e-3, 5e-2])

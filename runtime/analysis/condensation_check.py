@@ -43,7 +43,8 @@ def check_scenarios(sc: Scenario, reference: str = "same") -> tuple[Scenario, Sc
     """(condensed, full) versions of ``sc``; ScenarioError (before any run) where the condensation does not apply."""
     if reference not in REFERENCES:
         raise ScenarioError(f"reference = {reference!r}: allowed values are {', '.join(map(repr, REFERENCES))}")
-    # the condensed model runs on CVODES only; the full one keeps the scenario's integrator
+    # the condensed model on CVODES, whose Adams steps suit it (no stiff cable modes left); the full one keeps
+    # the scenario's integrator
     cond = sc.replace(reduction="condensed", integrator="cvodes")
     full = sc.replace(reduction="none")
     return cond, converged_scenario(full) if reference == "converged" else full

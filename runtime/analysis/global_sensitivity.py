@@ -200,7 +200,8 @@ class SimulationEvaluator:
         sc = apply_sample(self.scenario, self.parameters, x)
         spec = sc.model_spec()
         model = _model(spec["n"], spec["basis"], spec["constraint"], spec["sheaves"])
-        if self.reuse and sc.model.reduction == "condensed":
+        # the runner is CVODES's: a Radau library is linked per actuation, which a study's samples change
+        if self.reuse and sc.model.reduction == "condensed" and sc.solver.integrator == "cvodes":
             return evaluate_outputs(_runner(model, sc).run(sc), self.outputs)
         return evaluate_outputs(simulate(sc, model=model), self.outputs)
 

@@ -217,13 +217,8 @@ def _taut_layout(shape: tuple[tuple[float, float], ...]) -> bool:
     return res.status == 0 and -res.fun >= 1e-9
 
 
-def check_reduction(reduction: str, constraint: str, method: str = "ode", integrator: str = "cvodes") -> None:
-    """The condensed model needs the linear constraints and the ODE path on CVODES (core/condensed.py)."""
-    if reduction == "condensed" and integrator != "cvodes":
-        raise ScenarioError(
-            f"model.reduction = 'condensed' with solver.integrator = {integrator!r}: not implemented (the "
-            "condensed model runs on CVODES, in milliseconds); set solver.integrator = 'cvodes'"
-        )
+def check_reduction(reduction: str, constraint: str, method: str = "ode") -> None:
+    """The condensed model needs the linear constraints and the ODE path, on either integrator (core/condensed.py)."""
     if reduction == "condensed" and constraint != "linear":
         raise ScenarioError(
             f"model.reduction = 'condensed' needs model.constraint = 'linear', got {constraint!r}: "

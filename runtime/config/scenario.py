@@ -200,7 +200,7 @@ def scenario_from_dict(raw: Mapping, *, name: str | None = None, base_dir: Path 
     model = resolve_model(raw.get("model", {}))
     actuators = _resolve_actuators(raw.get("actuators"), model.m, base_dir)
     solver = resolve_solver(raw.get("solver", {}), t_end, model.constraint)
-    check_reduction(model.reduction, model.constraint, solver.method, solver.integrator)
+    check_reduction(model.reduction, model.constraint, solver.method)
     return Scenario(
         name=name,
         t_end=t_end,

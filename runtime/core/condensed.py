@@ -51,6 +51,7 @@ import numpy as np
 
 from ..config.checks import ScenarioError
 from ..config.sections import SCHEMES, SolverSection
+from . import radau
 from .compiled import model_functions
 from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
 from .model import Model
@@ -331,8 +332,13 @@ def integrate_condensed(
     # thousand steps needs no progress bar
     grid, segs = output_segments(t_end, opts.dt, breaks, chunk=t_end)
     scheme = condensed_scheme(opts.scheme)
-    X, _, wall, steps, stats = run_chunks("cvodes", dae, x0, p, grid, segs, opts, progress, scheme=scheme)
-    stats.update(scheme=scheme, reduction="condensed")
+    if opts.integrator == "radau":
+        lib = radau_library(model, actuation)
+        X, _, wall, steps, stats = radau.run_library(lib, 6, x0, np.concatenate([p, c]), grid, segs, opts, progress)
+        stats.update(scheme="radau5", reduction="condensed")
+    else:
+        X, _, wall, steps, stats = run_chunks("cvodes", dae, x0, p, grid, segs, opts, progress, scheme=scheme)
+        stats.update(scheme=scheme, reduction="condensed")
     work, slack = X[:, 12:14] / WORK_SCALE, X[:, 14:] / SLACK_SCALE
     K = len(grid)
     l, v, a = actuation.map(K)(grid)
@@ -344,5 +350,32 @@ def integrate_condensed(
     def tension(t, x):
         return np.asarray(outputs(x, *actuation(t), p, c)[3]).ravel()
 
+    # the first slack time is bisected on CVODES, whichever integrator ran
     assess(tr, opts.on_slack, X, ode_advance(dae, integrator_options(opts, "cvodes", scheme), p, tension, 14))
     return tr
+
+
+def radau_library(model: Model, actuation: ca.Function):
+    """The Radau IIA library of the condensed model with this actuation; its parameter vector is (p, c).
+
+    x = (pose, pose_d, w) is the form radau5.c integrates (q' = qd, w' independent of w), with 6 positions.
+    Measured on paper-swing (enriched n = 1, 20 s, in one process), against the converged model: Radau at rtol
+    1e-6 took 12.8 ms for 1.88 N (eta = 1e-4 s) and 13.6 ms for 3.68 N undamped; CVODES at rtol 2e-7, 16.7 ms
+    for 1.84 N and 18.3 ms for 2.70 N.
+    """
+    key = ("radau_condensed", actuation.serialize())
+    if key not in model.cache:
+        if ("radau_condensed_model",) not in model.cache:
+            fns = condensed_functions(model, compiled=False)
+            ode, jac_x = fns["condensed_ode"], fns["condensed_ode_jac_x"]
+            x, l, v, a, p, c = ode.mx_in()
+            pc = ca.MX.sym("pc", p.numel() + c.numel())
+            args = [x, l, v, a, pc[: p.numel()], pc[p.numel() :]]
+            xdot = ode(*args)
+            f = ca.Function("condensed_ode_pc", [x, l, v, a, pc], [xdot])
+            jac = ca.Function("condensed_jac_pc", [x, l, v, a, pc], [jac_x(*args, xdot)])
+            name = model.name.replace("-", "_") + "_condensed"
+            model.cache[("radau_condensed_model",)] = radau.model_object(name, f, jac)
+        n_x, n_pc = 12 + n_integrals(model.m), len(model.p_names) + data_size(model)
+        model.cache[key] = radau.compile_integrator(model.cache[("radau_condensed_model",)], actuation, n_x, n_pc)
+    return model.cache[key]

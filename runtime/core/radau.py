@@ -340,8 +340,12 @@ def run_segments(model: Model, actuation: ca.Function, x0, p, grid, segs, opts, 
         What the CVODES path (integration_loop.run_chunks) returns: (states on the grid (K, n_x), None,
         wall time [s] of the C calls, steps, statistics as in :func:`solve_segment`, summed).
     """
-    lib = library(model, actuation)
-    nq = len(independent(model))
+    return run_library(library(model, actuation), len(independent(model)), x0, p, grid, segs, opts, progress)
+
+
+def run_library(lib: ctypes.CDLL, nq: int, x0, p, grid, segs, opts, progress=None):
+    """:func:`run_segments` on a library of any ODE in the form x = (q, qd, w) with ``nq`` positions (the reduced
+    ODE's, or the condensed model's from :func:`cableswing.core.condensed.radau_library`)."""
     x = np.asarray(x0, float)
     xs, stats, wall = [x], dict.fromkeys(STATS, 0), 0.0
     for t0, tout in segs:
