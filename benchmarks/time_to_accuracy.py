@@ -152,6 +152,7 @@ def main() -> int:
     res = curve(args, args.png, args.eta)
     print_curve(res)
     json_out = ROOT / "results" / ("time_to_accuracy-quick.json" if args.quick else "time_to_accuracy.json")
+    json_out.parent.mkdir(parents=True, exist_ok=True)  # a fresh clone has no results/ yet
     json_out.write_text(json.dumps(res, indent=1))
     say(f"  points in {json_out}")
     return 0
