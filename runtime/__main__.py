@@ -19,8 +19,6 @@ import sys
 
 from . import interrupts
 
-INTERRUPTED = "cableswing: interrupted; nothing was written"
-
 
 def main(argv=None) -> int:
     """Run the command line ``argv`` (default: ``sys.argv[1:]``); the exit status."""
@@ -42,7 +40,7 @@ def main(argv=None) -> int:
 
 def _exit_interrupted(told: bool) -> None:
     if not told:
-        print(INTERRUPTED, file=sys.stderr)
+        print(interrupts.MESSAGE, file=sys.stderr)
     atexit._run_exitfuncs()  # what the interpreter's exit would do first: worker pools, semaphores, logging
     for stream in (sys.stdout, sys.stderr):
         try:

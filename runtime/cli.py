@@ -530,7 +530,6 @@ def parser() -> argparse.ArgumentParser:
 
 
 ERRORS = (CableswingError,)
-INTERRUPTED = "cableswing: interrupted; nothing was written"
 
 
 def main(argv=None) -> int:
@@ -538,7 +537,7 @@ def main(argv=None) -> int:
     try:
         return _run_command(argv)
     except KeyboardInterrupt:
-        print(INTERRUPTED, file=sys.stderr)
+        print(interrupts.MESSAGE, file=sys.stderr)
         return 130
 
 

@@ -27,6 +27,9 @@ from __future__ import annotations
 import signal
 import threading
 
+#: what the command says when a Ctrl-C ends it
+MESSAGE = "cableswing: interrupted; nothing was written"
+
 _seen: list[int] = []  # the signals noted; a list so the handler needs no global statement
 
 

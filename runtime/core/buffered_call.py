@@ -31,9 +31,6 @@ class BufferedCall:
         # outputs written whole: a sparse output (an actuator's zero accelerations) is made dense first
         self.f = ca.Function(f.name(), args, [ca.densify(y) for y in f.call(args)])
         self.sizes = [int(self.f.nnz_in(k)) for k in range(self.f.n_in())]
-        for k in range(self.f.n_in()):
-            if not self.f.sparsity_in(k).is_dense():
-                raise ValueError(f"{f.name()}: input {k} is sparse; BufferedCall takes dense inputs only")
         self.buffer, self.evaluate = self.f.buffer()
         self.outs = [np.zeros(int(self.f.nnz_out(k))) for k in range(self.f.n_out())]
         for k, out in enumerate(self.outs):
@@ -42,12 +39,36 @@ class BufferedCall:
     def __call__(self, *args) -> list[np.ndarray]:
         if len(args) != len(self.sizes):
             raise ValueError(f"{self.f.name()} takes {len(self.sizes)} inputs, got {len(args)}")
-        held = []  # the buffer keeps pointers only: the arrays must live until the call
-        for k, (arg, size) in enumerate(zip(args, self.sizes)):
-            a = np.ascontiguousarray(arg, dtype=float).reshape(-1)
-            if a.size != size:
-                raise ValueError(f"{self.f.name()}: input {k} has {a.size} values, expected {size}")
-            held.append(a)
-            self.buffer.set_arg(k, memoryview(a))
+        held = [bind_input(self.buffer, self.f, k, arg) for k, arg in enumerate(args)]  # alive until the call
         self.evaluate()
+        del held
         return [out.copy() for out in self.outs]
+
+
+def bind_input(buffer, f: ca.Function, k: int, value) -> np.ndarray:
+    """Set input ``k`` of ``f``'s buffer to ``value``, read in C order as the matrix's column-major data (a vector,
+    or the (K, n) transpose of an (n, K) matrix); returns the array to keep alive until the call."""
+    a = np.ascontiguousarray(value, dtype=float).reshape(-1)
+    if a.size != f.nnz_in(k) or f.nnz_in(k) != f.numel_in(k):
+        raise ValueError(f"{f.name()}: input {f.name_in(k)} has {a.size} values, expected {f.nnz_in(k)} (dense)")
+    buffer.set_arg(k, memoryview(a))
+    return a
+
+
+def evaluate_named(f: ca.Function, args: dict, outputs) -> tuple[dict[str, np.ndarray], dict]:
+    """``f(**args)`` through buffers, without wrapping ``f``: the dense ``outputs`` named as numpy arrays
+    (rows, columns), and the statistics of this call (an integrator's steps).
+
+    ``f.stats()`` keeps the previous ordinary call's statistics after a buffer call; the buffer's own are
+    this call's. A DM of a condensed run's 18 x 1900 states took 3.4 ms to reach numpy, a tenth of the run.
+    """
+    buffer, evaluate = f.buffer()
+    held = [bind_input(buffer, f, k, args[name]) for k, name in enumerate(f.name_in()) if name in args]
+    out = {}
+    for k, name in enumerate(f.name_out()):
+        if name in outputs and f.nnz_out(k) == f.numel_out(k) > 0:
+            out[name] = (k, np.zeros(f.nnz_out(k)))
+            buffer.set_res(k, memoryview(out[name][1]))
+    evaluate()
+    del held
+    return {name: a.reshape(f.size2_out(k), f.size1_out(k)).T for name, (k, a) in out.items()}, buffer.stats()

@@ -363,19 +363,16 @@ def radau_library(model: Model, actuation: ca.Function):
     1e-6 took 12.8 ms for 1.88 N (eta = 1e-4 s) and 13.6 ms for 3.68 N undamped; CVODES at rtol 2e-7, 16.7 ms
     for 1.84 N and 18.3 ms for 2.70 N.
     """
-    key = ("radau_condensed", actuation.serialize())
-    if key not in model.cache:
-        if ("radau_condensed_model",) not in model.cache:
-            fns = condensed_functions(model, compiled=False)
-            ode, jac_x = fns["condensed_ode"], fns["condensed_ode_jac_x"]
-            x, l, v, a, p, c = ode.mx_in()
-            pc = ca.MX.sym("pc", p.numel() + c.numel())
-            args = [x, l, v, a, pc[: p.numel()], pc[p.numel() :]]
-            xdot = ode(*args)
-            f = ca.Function("condensed_ode_pc", [x, l, v, a, pc], [xdot])
-            jac = ca.Function("condensed_jac_pc", [x, l, v, a, pc], [jac_x(*args, xdot)])
-            name = model.name.replace("-", "_") + "_condensed"
-            model.cache[("radau_condensed_model",)] = radau.model_object(name, f, jac)
-        n_x, n_pc = 12 + n_integrals(model.m), len(model.p_names) + data_size(model)
-        model.cache[key] = radau.compile_integrator(model.cache[("radau_condensed_model",)], actuation, n_x, n_pc)
-    return model.cache[key]
+    return radau.model_library(model, actuation, "condensed", lambda: _radau_functions(model))
+
+
+def _radau_functions(model: Model) -> tuple[ca.Function, ca.Function]:
+    """condensed_ode and its Jacobian as functions of (x, l, v, a, (p, c)), uncompiled."""
+    fns = condensed_functions(model, compiled=False)
+    ode, jac_x = fns["condensed_ode"], fns["condensed_ode_jac_x"]
+    x, l, v, a, p, c = ode.mx_in()
+    pc = ca.MX.sym("pc", p.numel() + c.numel())
+    args = [x, l, v, a, pc[: p.numel()], pc[p.numel() :]]
+    xdot = ode(*args)
+    f = ca.Function("condensed_ode_pc", [x, l, v, a, pc], [xdot])
+    return f, ca.Function("condensed_jac_pc", [x, l, v, a, pc], [jac_x(*args, xdot)])

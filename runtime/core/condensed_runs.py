@@ -94,8 +94,8 @@ class CondensedRuns:
         self.grid, self.segs = output_segments(sc.t_end, opts.dt, breaks, chunk=sc.t_end)
         self.scheme = condensed_scheme(opts.scheme)
         K = len(self.grid)
-        # p and c, and p, shared by the samples rather than repeated; u_end by the model's own function, as the
-        # one-run path computes it (bit for bit)
+        # the parameters (p and c) shared by the samples, not repeated; u_end by the model's own function, as
+        # the one-run path computes it (bit for bit)
         self.recovered = BufferedCall(self.fns["condensed_outputs"].map("recovered", "serial", K, [4, 5], []))
         self.u_end = BufferedCall(model["cable_end_displacement"].map("u_end", "serial", K, [5], []))
         self.driven: dict[str, Driven] = {}

@@ -23,6 +23,7 @@ import numpy as np
 from .. import interrupts
 from ..config.sections import SolverSection
 from ..errors import CableswingError
+from .buffered_call import evaluate_named
 
 
 class SolverError(CableswingError, RuntimeError):
@@ -151,44 +152,17 @@ def _call_chunk(F, kind, dae, tout, opts, args, xdot, extra):
     to round-off, in which case the chunk restarts from them as given. Returns the result and the
     integrator's statistics."""
     try:
-        return evaluate_integrator(F, args)
+        return evaluate_named(F, args, CHUNK_OUTPUTS)
     except RuntimeError as exc:
         if kind != "idas" or "IDACalcIC" not in str(exc):
             raise
     given = dict(integrator_options(opts, kind), **extra, calc_ic=False, init_xdot=list(xdot))
     G = ca.integrator("chunk_restart", kind, dae, 0.0, list(tout), given)
-    return evaluate_integrator(G, args)
+    return evaluate_named(G, args, CHUNK_OUTPUTS)
 
 
 #: the integrator outputs a chunk reads
 CHUNK_OUTPUTS = ("xf", "zf", "qf")
-
-
-def evaluate_integrator(F: ca.Function, args: dict) -> tuple[dict[str, np.ndarray], dict]:
-    """``F(**args)`` through CasADi's buffer interface: xf, zf and qf as numpy arrays (rows, output times),
-    and the statistics of this call.
-
-    A DM output reaches numpy element by element through Python: 3.4 ms for a condensed run's 18 x 1900
-    states, a tenth of the run, and ten times that for the full model's 86 states; through buffers the
-    integrator writes into the arrays (the same values).
-    """
-    buf, evaluate = F.buffer()
-    held = []  # the buffer holds pointers only
-    for k, name in enumerate(F.name_in()):
-        if name in args:
-            a = np.ascontiguousarray(np.asarray(args[name], float).reshape(-1, order="F"))
-            if a.size != F.nnz_in(k) or F.nnz_in(k) != F.numel_in(k):
-                raise ValueError(f"{F.name()}: input {name} has {a.size} values, expected {F.nnz_in(k)} (dense)")
-            held.append(a)
-            buf.set_arg(k, memoryview(a))
-    out = {}
-    for k, name in enumerate(F.name_out()):
-        if name in CHUNK_OUTPUTS and F.nnz_out(k) == F.numel_out(k) > 0:
-            out[name] = (k, np.zeros(F.nnz_out(k)))
-            buf.set_res(k, memoryview(out[name][1]))
-    evaluate()
-    res = {name: a.reshape(F.size2_out(k), F.size1_out(k)).T for name, (k, a) in out.items()}
-    return res, buf.stats()
 
 
 @contextmanager

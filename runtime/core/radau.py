@@ -215,14 +215,25 @@ def compile_integrator(model_obj: Path, act: ca.Function, n_x: int, n_p: int) ->
 
 
 def library(model: Model, actuation: ca.Function, progress=None) -> ctypes.CDLL:
-    """The compiled integrator for this model and actuation, from the cache or the C compiler."""
-    key = ("radau", actuation.serialize())
+    """The compiled integrator of the model's reduced ODE with this actuation, from the cache or the C compiler."""
+    return model_library(model, actuation, "reduced", lambda: model_functions(model), progress)
+
+
+def model_library(model: Model, actuation: ca.Function, kind: str, functions, progress=None) -> ctypes.CDLL:
+    """The compiled integrator of one of the model's ODEs (``kind``) with this actuation.
+
+    ``functions() -> (ode, jac)``, functions of (x, l, v, a, p) in the form :func:`compile_integrator` takes,
+    is called once per model and kind; its object file is linked with each actuation.
+    """
+    key = ("radau", kind, actuation.serialize())
     if key not in model.cache:
-        if ("radau_model",) not in model.cache:
-            ode, jac = model_functions(model)
-            model.cache[("radau_model",)] = model_object(model.name.replace("-", "_"), ode, jac, progress)
-        n_x = int(reduced_functions(model, compiled=False)["reduced_ode"].size1_in(0))
-        model.cache[key] = compile_integrator(model.cache[("radau_model",)], actuation, n_x, len(model.p_names))
+        part = ("radau_model", kind)
+        if part not in model.cache:
+            ode, jac = functions()
+            stem = model.name.replace("-", "_") + ("" if kind == "reduced" else f"_{kind}")
+            model.cache[part] = (model_object(stem, ode, jac, progress), ode.size1_in(0), ode.size1_in(4))
+        obj, n_x, n_p = model.cache[part]
+        model.cache[key] = compile_integrator(obj, actuation, int(n_x), int(n_p))
     return model.cache[key]
 
 
