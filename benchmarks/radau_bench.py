@@ -87,7 +87,7 @@ class Case:
     def piece_costs(self, reps: int = 200, repeat: int = 7) -> dict:
         """us per call inside the C library, fastest of ``repeat``: LU pairs condensed and at full size, f, J."""
         lib = radau.library(self.model, self.act)
-        ov, p, x = radau.option_vector(self.opts), np.ascontiguousarray(self.p), np.ascontiguousarray(self.x0)
+        ov, p, x = radau.option_vector(self.opts), radau.library_parameters(lib, self.p), np.ascontiguousarray(self.x0)
         out = {}
         for what, name in (
             (0, "LU pair, condensed"),

@@ -223,6 +223,29 @@ def test_condensed_model_on_radau_matches_cvodes():
     assert json.loads(a.attrs["energy_balance"])["relative"] < 1e-8  # the actuators' work is the energy gained
 
 
+def test_condensed_library_evaluates_the_condensed_equations():
+    """The library's compiled C (parameter-only terms taken out, evaluated once per run) against the condensed
+    model's equations evaluated by CasADi, away from rest: the right-hand side and its Jacobian."""
+    from cableswing.core import condensed
+
+    sim = Simulation(load_case("paper-swing").replace(reduction="condensed", basis="enriched", n=1, t_end=0.1))
+    model, act = sim.model, sim.setup.act
+    ode, jac = condensed._radau_functions(model)
+    lib = condensed.radau_library(model, act)
+    p = np.concatenate([sim.setup.p, condensed.condensation_data(model, sim.setup.p)])
+    k = radau.library_parameters(lib, p)
+    assert k.size > p.size and lib.parameters is not None  # something was taken out
+    c_ode, c_jac = (ca.external(name, lib._name) for name in ("radau_ode", "radau_jac"))
+    rng = np.random.default_rng(7)
+    for t in (0.3, 1.7):
+        x = np.concatenate([1e-3 * rng.standard_normal(12), rng.standard_normal(ode.size1_in(0) - 12)])
+        lva = act(t)
+        f, J = np.asarray(ode(x, *lva, p)).ravel(), np.asarray(jac(x, *lva, p))
+        assert np.abs(f[6:12]).max() > 1e-3  # accelerating: the check is not of zeros
+        assert np.abs(np.asarray(c_ode(x, *lva, k)).ravel() - f).max() <= 1e-12 * np.abs(f).max()
+        assert np.abs(np.asarray(c_jac(x, *lva, k)) - J).max() <= 1e-12 * np.abs(J).max()
+
+
 @pytest.mark.parametrize("h", [1e-4, 5e-3, 5e-2])
 @pytest.mark.parametrize("basis, n", [("paper", 4), ("enriched", 8)])
 def test_condensed_stage_solves_equal_the_full_ones(models, basis, n, h):
@@ -235,7 +258,7 @@ def test_condensed_stage_solves_equal_the_full_ones(models, basis, n, h):
     n, nq = J.shape[0], len(independent(swing.model))
     u1, alpha, beta = radau.coefficients()[18:21]
     b = np.random.default_rng(3).standard_normal(3 * n)
-    out, p, x = b.copy(), np.ascontiguousarray(swing.p), np.ascontiguousarray(swing.x0)
+    out, p, x = b.copy(), radau.library_parameters(lib, swing.p), np.ascontiguousarray(swing.x0)
     ov = radau.option_vector(swing.opts)
     assert (
         lib.radau5_stage_solve(radau.ptr(p), nq, n - 2 * nq, 0.5, radau.ptr(x), radau.ptr(ov), h, radau.ptr(out)) == 0

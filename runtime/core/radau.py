@@ -114,12 +114,50 @@ def model_functions(model: Model) -> tuple[ca.Function, ca.Function]:
 
 def _generate(unit: str, functions: dict[str, ca.Function]) -> str:
     """C of the functions under the names radau5.c calls, inputs and outputs dense; ``unit`` prefixes
-    CasADi's helper symbols, which are global: units linked together need different ones."""
+    CasADi's helper symbols, which are global: units linked together need different ones.
+
+    Each is generated as one SX function: an MX wrapper around it costs a copy of every input and a densify
+    of every output per call, 8 % of the condensed model's integration time (perf, paper-swing)."""
     cg = ca.CodeGenerator(f"{unit}.c", {"with_header": False})
     for name, f in functions.items():
-        args = [ca.MX.sym(f"i{k}", *f.size_in(k)) for k in range(f.n_in())]
-        cg.add(ca.Function(name, args, [ca.densify(y) for y in f.call(args)]))
+        sym = ca.SX if _sx_callable(f) else ca.MX
+        args = [sym.sym(f"i{k}", *f.size_in(k)) for k in range(f.n_in())]
+        opts = {"cse": True} if sym is ca.SX else {}
+        cg.add(ca.Function(name, args, [ca.densify(y) for y in f.call(args)], opts))
     return cg.dump()
+
+
+def _sx_callable(f: ca.Function) -> bool:
+    """Whether f can be evaluated on SX: not the full model's reduced ODE, whose sparse LDL solve is MX only."""
+    try:
+        f.call([ca.SX.sym("i", *f.size_in(k)) for k in range(f.n_in())])
+    except RuntimeError:
+        return False
+    return True
+
+
+def split_parametric(ode: ca.Function, jac: ca.Function) -> tuple[ca.Function, ca.Function, ca.Function]:
+    """ode and jac with what depends on the parameters alone taken out: (ode, jac) of (x, l, v, a, k) and
+    ``parameters``: p -> k = (p, the parametric subexpressions), evaluated once per run rather than at every call.
+
+    The static shapes' and mode integrals' parameter terms (divisions by L, E A, ...) are in every right-hand
+    side otherwise: the condensed model's right-hand side goes from 2125 to 2019 operations and its Jacobian from
+    6177 to 5849, for 5 % of its integration time (enriched n = 1, paper-swing). Functions that SX cannot
+    evaluate (:func:`_sx_callable`) come back as they are, with no ``parameters`` (k = p).
+    """
+    if not (_sx_callable(ode) and _sx_callable(jac)):
+        return ode, jac, None
+    X = [ca.SX.sym(f"i{k}", *ode.size_in(k)) for k in range(ode.n_in())]
+    p = X[4]
+    exprs, symbols, values = ca.extract_parametric([ode.call(X)[0], jac.call(X)[0]], p)
+    k = ca.vertcat(p, *symbols)
+    cse = {"cse": True}
+    parameters = ca.Function("radau_parameters", [p], [ca.vertcat(p, *values)], ["p"], ["k"], cse)
+    return (
+        ca.Function(ode.name(), X[:4] + [k], [exprs[0]], cse),
+        ca.Function(jac.name(), X[:4] + [k], [exprs[1]], cse),
+        parameters,
+    )
 
 
 def _cached_object(src: str, flags: tuple, stem: str, cc: tuple, progress=None) -> Path:
@@ -181,23 +219,27 @@ def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -
     )
 
 
-def compile_integrator(model_obj: Path, act: ca.Function, n_x: int, n_p: int) -> ctypes.CDLL:
+def compile_integrator(
+    model_obj: Path, act: ca.Function, n_x: int, n_p: int, parameters: ca.Function | None = None
+) -> ctypes.CDLL:
     """radau5.c, the model's object file and the actuation profile, linked into one library (cached), loaded.
 
     Parameters
     ----------
     model_obj : Path
-        From :func:`model_object`: radau_ode and radau_jac, functions of (x, l, v, a, p). x must be
+        From :func:`model_object`: radau_ode and radau_jac, functions of (x, l, v, a, k). x must be
         (q, qd, w) with q' = qd and w' independent of w: radau5.c condenses its linear systems on that.
     act : casadi.Function
         t -> (l, v, a), the actuation; compiled alone (a few lines of C) and linked.
     n_x, n_p : int
-        Sizes of x and p.
+        Sizes of x and of the parameter vector p.
+    parameters : casadi.Function, optional
+        p -> k, the functions' parameter vector (from :func:`split_parametric`); none: k = p.
 
     Returns
     -------
     ctypes.CDLL
-        With ``n_x`` and ``n_p`` as attributes.
+        With ``n_x``, ``n_p`` and ``parameters`` as attributes (see :func:`library_parameters`).
     """
     cc = _compiler()
     objs = [
@@ -210,8 +252,17 @@ def compile_integrator(model_obj: Path, act: ca.Function, n_x: int, n_p: int) ->
     if not digest_ok(path):
         _run_cc([cc[0], "-shared", *map(str, objs), "-o", "{out}", "-lm"], None, path, cc[0])
     lib = _load(path)
-    lib.n_x, lib.n_p = n_x, n_p
+    lib.n_x, lib.n_p, lib.parameters = n_x, n_p, parameters
     return lib
+
+
+def library_parameters(lib: ctypes.CDLL, p) -> np.ndarray:
+    """The parameter vector the library's C functions take, for the model's parameters ``p``."""
+    if np.size(p) != lib.n_p:
+        raise ScenarioError(f"p has {np.size(p)} values; the library's functions take {lib.n_p}")
+    p = np.asarray(p, float).ravel()
+    k = p if lib.parameters is None else np.asarray(lib.parameters(p)).ravel()
+    return np.ascontiguousarray(k, float)
 
 
 def library(model: Model, actuation: ca.Function, progress=None) -> ctypes.CDLL:
@@ -230,10 +281,12 @@ def model_library(model: Model, actuation: ca.Function, kind: str, functions, pr
         part = ("radau_model", kind)
         if part not in model.cache:
             ode, jac = functions()
+            n_x, n_p = ode.size1_in(0), ode.size1_in(4)
+            ode, jac, parameters = split_parametric(ode, jac)
             stem = model.name.replace("-", "_") + ("" if kind == "reduced" else f"_{kind}")
-            model.cache[part] = (model_object(stem, ode, jac, progress), ode.size1_in(0), ode.size1_in(4))
-        obj, n_x, n_p = model.cache[part]
-        model.cache[key] = compile_integrator(obj, actuation, int(n_x), int(n_p))
+            model.cache[part] = (model_object(stem, ode, jac, progress), n_x, n_p, parameters)
+        obj, n_x, n_p, parameters = model.cache[part]
+        model.cache[key] = compile_integrator(obj, actuation, int(n_x), int(n_p), parameters)
     return model.cache[key]
 
 
@@ -295,8 +348,13 @@ def solve_segment(lib: ctypes.CDLL, nq: int, p, t0: float, tout, x0, opts, h0: f
     RadauError
         (a SolverError) with the time reached and the reason.
     """
+    tout = np.ascontiguousarray(tout, float)
+    _check(lib, nq, t0, tout, x0, opts)
+    return _solve(lib, nq, library_parameters(lib, p), t0, tout, x0, opts, h0)
+
+
+def _check(lib: ctypes.CDLL, nq: int, t0: float, tout: np.ndarray, x0, opts) -> None:
     check_options(opts)
-    tout = np.asarray(tout, float)
     x0 = np.asarray(x0, float)
     if tout.ndim != 1 or tout.size == 0 or tout[0] <= t0 or np.any(np.diff(tout) <= 0):
         raise ScenarioError(f"tout = {tout!r}: expected increasing output times after t0 = {t0!r} s")
@@ -305,18 +363,18 @@ def solve_segment(lib: ctypes.CDLL, nq: int, p, t0: float, tout, x0, opts, h0: f
             f"x0 has shape {x0.shape} and nq = {nq}: the library integrates x of size {lib.n_x} "
             "= (q, qd, w) with 2 nq <= size"
         )
-    if np.size(p) != lib.n_p:
-        raise ScenarioError(f"p has {np.size(p)} values; the library's functions take {lib.n_p}")
-    tout = np.ascontiguousarray(tout)
+
+
+def _solve(lib: ctypes.CDLL, nq: int, k: np.ndarray, t0: float, tout: np.ndarray, x0, opts, h0: float = 0.0):
+    """:func:`solve_segment` on checked input, with the library's parameter vector ``k``."""
     y = np.array(x0, float)
     n = y.size
     yout = np.zeros((tout.size, n))
     st = (ctypes.c_longlong * len(STATS))()
     info = np.zeros(3)
-    p = np.ascontiguousarray(p, float)
     ov = option_vector(opts, h0)
     rc = lib.radau5_solve(
-        ptr(p), nq, n - 2 * nq, float(t0), tout.size, ptr(tout), ptr(y), ptr(yout), ptr(ov), st, ptr(info)
+        ptr(k), nq, n - 2 * nq, float(t0), tout.size, ptr(tout), ptr(y), ptr(yout), ptr(ov), st, ptr(info)
     )
     stats = dict(zip(STATS, (int(v) for v in st)))
     if rc:
@@ -358,16 +416,20 @@ def run_library(lib: ctypes.CDLL, nq: int, x0, p, grid, segs, opts, progress=Non
     """:func:`run_segments` on a library of any ODE in the form x = (q, qd, w) with ``nq`` positions (the reduced
     ODE's, or the condensed model's from :func:`cableswing.core.condensed.radau_library`)."""
     x = np.asarray(x0, float)
-    xs, stats, wall = [x], dict.fromkeys(STATS, 0), 0.0
+    xs, stats = [x], dict.fromkeys(STATS, 0)
+    tic = _time.perf_counter()
+    k = library_parameters(lib, p)  # in the wall time: once per run
+    wall = _time.perf_counter() - tic
     for t0, tout in segs:
         times = np.round(t0 + np.asarray(tout), 12)
+        _check(lib, nq, t0, times, x, opts)
         tic = _time.perf_counter()
         # afresh, from RADAU5's first step: starting from the previous segment's last step instead saves
         # 4 of 1787 steps (paper-swing n = 10, eta = 1e-4 s)
-        X, st, _ = solve_segment(lib, nq, p, t0, times, x, opts)
+        X, st, _ = _solve(lib, nq, k, t0, times, x, opts)
         wall += _time.perf_counter() - tic
-        for k, v in st.items():
-            stats[k] += v
+        for name, v in st.items():
+            stats[name] += v
         xs += list(X[np.isin(times, grid)])
         x = X[-1]
         if progress is not None:
