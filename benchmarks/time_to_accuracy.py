@@ -62,12 +62,14 @@ def points(t_end: float, eta: float, rtols, repeat: int) -> list[dict]:
 
 
 def targets_for(eta: float) -> list[tuple]:
-    """(panel, wall [s], error [N], label) of the targets at this eta."""
-    return [
-        ("converged" if r.against == "converged" else "own", r.wall_s, r.error_N, r.label)
-        for r in ROWS
-        if r.changes["eta"] == eta
-    ]
+    """(panel, wall [s], error [N], label) of the targets at this eta; rows with the same limits (the condensed
+    model on either integrator) share one mark, their labels joined."""
+    marks: dict[tuple, list[str]] = {}
+    for r in ROWS:
+        if r.changes["eta"] == eta:
+            panel = "converged" if r.against == "converged" else "own"
+            marks.setdefault((panel, r.wall_s, r.error_N), []).append(r.label)
+    return [(*key, "\n".join(labels)) for key, labels in marks.items()]
 
 
 def plot(pts: list[dict], t_end: float, eta: float, png: Path, load: tuple) -> None:
