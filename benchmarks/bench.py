@@ -381,11 +381,12 @@ def run_fast(model: Model, sc: Scenario, repeat: int, label: str = "cableswing")
     """``simulate`` with the model loaded and its compiled library warmed by a short run first."""
     short = sc.replace(t_end=0.05)
     pipeline.simulate(short, model=model)
-    walls, ds = [], None
+    walls, integrations, ds = [], [], None
     for _ in range(repeat):
         tic = time.perf_counter()
         ds = pipeline.simulate(sc, model=model)
         walls.append(time.perf_counter() - tic)
+        integrations.append(float(ds.attrs["solve_wall_s"]))
         if walls[-1] > 5.0:
             break  # long runs once
     stats = json.loads(ds.attrs["solver_stats"])
@@ -395,7 +396,7 @@ def run_fast(model: Model, sc: Scenario, repeat: int, label: str = "cableswing")
         "t_reached": sc.t_end,
         "wall_s": min(walls),
         "walls_s": walls,
-        "integration_s": float(ds.attrs["solve_wall_s"]),
+        "integration_s": min(integrations),  # the fastest, as the wall time (not the last run's)
         "steps": int(ds.attrs["n_steps"]),
         "nfev": stats.get("nfevals"),
         "nlu": stats.get("nlinsetups"),

@@ -16,7 +16,9 @@ linked into one shared library: the model's reduced ODE and its Jacobian,
 functions of (x, l, v, a, p) (0.7 MB of C for n = 10, compiled once per
 model); the actuation profile t -> (l, v, a) (a few lines, once per profile);
 radau5.c. One C call integrates a whole segment over its output grid, with no
-Python in between.
+Python in between. Where the model's functions have an SX form (the condensed
+model's), what depends on the parameters alone is taken out of them
+(:func:`split_parametric`) and evaluated once per run.
 
 Tolerances are mapped as RADAU5 maps them (rtol' = 0.1 rtol^(2/3),
 atol' = rtol' atol / rtol): its error estimate is of order 3 against an order
