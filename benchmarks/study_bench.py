@@ -9,9 +9,9 @@ without second-order indices, N (D + 2) runs: N = 128 gives 1280 (``--quick``: N
 2. Its baseline in the same process: per-run time of the one-run path (``simulate`` and the full result
    Dataset, as before the runner was reused) and of the reused runner, serially, on the same rows, with
    the time of each phase.
-3. The full model (paper basis, n = 10, ``integrator = "radau"``): its study is read from ``--reference``
-   (a study.nc of the same samples) or run here with checkpoints into that folder (resumable: about 8 run
-   seconds per run when the machine is shared); first-order and total indices side by side, with whether
+3. The full model (enriched basis, n = 8, ``integrator = "radau"``): its study is read from ``--reference``
+   (a study.nc of the same samples) or run here with checkpoints into that folder (resumable: about 10 min
+   for the 1280 runs on 2 workers); first-order and total indices side by side, with whether
    they agree within their confidence intervals (|difference| <= conf_a + conf_b, SALib's 95 % bootstrap
    half-widths).
 
@@ -51,7 +51,18 @@ def condensed_case(basis: str = "enriched", n: int = 1):
 
 
 def full_case():
-    return swing(integrator="radau")
+    """The full model the indices are compared with: the enriched basis at n = 8 on Radau, 1.8 N from the converged
+    model (benchmarks/targets.py) and 596 s for the 1280 runs here; the paper basis at n = 10 took 4397 s and
+    is 1 % too stiff: E's total index on peak_roll comes out 1.3e-4 on it, 2.9e-4 on enriched n = 8 and on the
+    condensed model."""
+    return swing(basis="enriched", n=8, integrator="radau")
+
+
+def model_label(ds: xr.Dataset) -> str:
+    """ "full, enriched n = 8, radau": the model a study ran, from its own definition."""
+    sc = json.loads(ds.attrs["definition"])["subject"]["scenario"]
+    m, kind = sc["model"], "condensed" if sc["model"]["reduction"] == "condensed" else "full"
+    return f"{kind}, {m['basis']} n = {m['n']}, {sc['solver']['integrator']}"
 
 
 def timed(table: dict, key: str, fn, *args):
@@ -153,9 +164,9 @@ def sobol_condensed(quick: bool, reference: str | Path | None = None, workers: i
     ds, wall = run_study(sc, samples, workers)
     res.update(runs=int(ds.sizes["run"]), wall_s=wall, failed=int((ds.status.values == gs.FAILED).sum()))
     res["one_run_path_estimate_s"] = wall * res["breakdown_ms"]["speedup"]
-    ref_dir = Path(reference) if reference else Path(f"results/study-full-radau-N{samples}")
+    ref_dir = Path(reference) if reference else Path(f"results/study-full-enriched8-radau-N{samples}")
     full, full_wall = reference_study(ref_dir, ds, samples, workers)
-    res["full"] = {"model": "full, paper n = 10, radau", "wall_s": full_wall, "folder": str(ref_dir)}
+    res["full"] = {"model": model_label(full), "wall_s": full_wall, "folder": str(ref_dir)}
     res["indices"] = compare(ds, full) if "S1" in full and "S1" in ds else []
     res["agree"] = sum(r["S1"][4] and r["ST"][4] for r in res["indices"])
     return res

@@ -51,7 +51,7 @@ class Row:
 #: 2 % too stiff and drifts kilonewtons out of phase) at rtol 2e-7: 1.8 N where the defaults give 6.7 N for the
 #: same 7 ms (README, measured against the converged model)
 CONDENSED = {"reduction": "condensed", "basis": "enriched", "n": 1, "rtol": 2e-7}
-#: the same rows on the Radau IIA at the default rtol 1e-6 (10.7 ms for 1.88 N, against CVODES's 15.6 ms for 1.84 N,
+#: the same rows on the Radau IIA at the default rtol 1e-6 (8.2 ms for 1.87 N, against CVODES's 15.1 ms for 1.83 N,
 #: measured in one process)
 CONDENSED_RADAU = {"reduction": "condensed", "basis": "enriched", "n": 1, "integrator": "radau"}
 ROWS = (
@@ -251,18 +251,18 @@ def case6(args) -> dict:
         say(f"  converged reference eta={eta:g}: {time.perf_counter() - tic:.1f} s")
     rows = [measure_row(runs, row, budget) for row in ROWS]
     for row, res in zip(ROWS, rows):
-        if res["run"]["integration_s"] < 0.1:
+        if res["run"]["wall_s"] < 5.0:
             second_pass(runs, row, res)
     return {"t_end": t_end, "budget_s": budget, "rows": rows, "external": external_rows(args.quick)}
 
 
 def second_pass(runs: Runs, row: Row, res: dict) -> None:
-    """A millisecond row timed again (fastest of 15) after all the rows, both passes kept and the faster counted.
+    """A row of runs under 5 s timed again (fastest of 15) after all the rows, both passes kept, the faster counted.
 
     This machine's speed drifts by up to 2x for minutes at a time (the same condensed run took 8.5 and 16 ms
-    in one hour), and fifteen 10 ms runs in a row all fall within one such spell; two passes twenty minutes
-    apart do not. The row's own "today" baseline is timed again beside it, so that its speed-up stays a ratio
-    of runs made together.
+    in one hour; enriched n = 8 on Radau 0.20 and 0.31 s), and the repeats of one pass all fall within one such
+    spell; two passes twenty minutes apart do not. The row's own "today" baseline is timed again beside it, so
+    that its speed-up stays a ratio of runs made together.
     """
     sc, today = scenario(row.changes, runs.t_end), scenario(row.today, runs.t_end)
     again, base = run_fast(model_of(sc), sc, 15, row.key), run_fast(model_of(today), today, 1, "today")

@@ -360,8 +360,8 @@ def radau_library(model: Model, actuation: ca.Function):
 
     x = (pose, pose_d, w) is the form radau5.c integrates (q' = qd, w' independent of w), with 6 positions.
     Measured on paper-swing (enriched n = 1, 20 s, in one process), against the converged model: Radau at rtol
-    1e-6 took 12.8 ms for 1.88 N (eta = 1e-4 s) and 13.6 ms for 3.68 N undamped; CVODES at rtol 2e-7, 16.7 ms
-    for 1.84 N and 18.3 ms for 2.70 N.
+    1e-6 took 8.2 ms for 1.87 N (eta = 1e-4 s) and 9.3 ms for 3.67 N undamped; CVODES at rtol 2e-7, 15.1 ms
+    for 1.83 N and 18.1 ms for 2.70 N.
     """
     return radau.model_library(model, actuation, "condensed", lambda: _radau_functions(model))
 
