@@ -69,7 +69,19 @@ def targets_for(eta: float) -> list[tuple]:
         if r.changes["eta"] == eta:
             panel = "converged" if r.against == "converged" else "own"
             marks.setdefault((panel, r.wall_s, r.error_N), []).append(r.label)
-    return [(*key, "\n".join(labels)) for key, labels in marks.items()]
+    return [(*key, _joined(labels)) for key, labels in marks.items()]
+
+
+def _joined(labels: list[str]) -> str:
+    """The labels of one mark: their common leading part once, then what differs ("..., Radau and CVODES")."""
+    if len(labels) == 1:
+        return labels[0]
+    parts = [label.split(", ") for label in labels]
+    k = 0
+    while all(len(p) > k for p in parts) and len({p[k] for p in parts}) == 1:
+        k += 1
+    rest = [", ".join(p[k:]) or "CVODES" for p in parts]  # a row naming no integrator runs the default
+    return ", ".join(parts[0][:k]) + ",\n" + " and ".join(rest)
 
 
 def plot(pts: list[dict], t_end: float, eta: float, png: Path, load: tuple) -> None:
@@ -99,7 +111,7 @@ def plot(pts: list[dict], t_end: float, eta: float, png: Path, load: tuple) -> N
                 ax.fill_between([1e-9, wall], 1e-9, err, color="red", alpha=0.07, lw=0)
                 ax.plot([wall], [err], "r*", ms=13)
                 ax.annotate(f"target: {label}\n<= {wall:g} s, <= {err:g} N", (wall, err), fontsize=7, color="red",
-                            ha="left", va="top", xytext=(5, -5), textcoords="offset points")  # fmt: skip
+                            ha="center", va="top", xytext=(0, -9), textcoords="offset points")  # fmt: skip
         ax.set(xscale="log", yscale="log", xlabel="integration wall time [s]", title=title)
         ax.set_ylabel("max |T - T_ref| over time and cables [N]")
         ax.grid(True, which="both", alpha=0.3)
