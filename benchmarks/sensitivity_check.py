@@ -69,8 +69,9 @@ def _fd_accuracy(derivatives: np.ndarray, fd: dict, theta: np.ndarray) -> dict:
 def gradient_cost(reduction: str = "none", quick: bool = False, rtol: float = 1e-9, check: bool = True) -> dict:
     """The gradient-cost row: paper-swing, eta = 1e-4 s, the gradient of peak_tension w.r.t. :data:`PARAMS`.
 
-    Simulation and adjoint gradient at the case's tolerance, each timed once after a short warm-up run of
-    both (model loaded, libraries compiled); their ratio is the cost in simulations. Accuracy: the largest
+    Simulation and adjoint gradient at the case's tolerance, timed in three alternating pairs after a short
+    warm-up run of both (model loaded, libraries compiled), the fastest of each; their ratio is the cost in
+    simulations. Accuracy: the largest
     relative difference of that gradient, and of the adjoint gradient at ``rtol``, from central differences
     at ``rtol`` (``check``; 32 runs at ``rtol``, the long part). ``quick``: n = 2, t_end = 2 s.
     """
@@ -80,8 +81,14 @@ def gradient_cost(reduction: str = "none", quick: bool = False, rtol: float = 1e
     warm = sc.replace(t_end=0.1)
     simulate(warm, model=model)
     local_sensitivities(warm, PARAMS, ["peak_tension"], mode="adjoint", model=model)
-    ds, t_sim = _timed(simulate, sc, model=model)
-    fast, t_grad = _timed(local_sensitivities, sc, PARAMS, ["peak_tension"], mode="adjoint", model=model)
+    # three alternating pairs, the fastest of each: one pair moved the ratio from 2.35 to 3.07 between two runs
+    # of the same code (the simulation alone took 1.74 and 2.39 s), the machine's drift
+    t_sim, t_grad = float("inf"), float("inf")
+    for _ in range(3):
+        ds, t = _timed(simulate, sc, model=model)
+        t_sim = min(t_sim, t)
+        fast, t = _timed(local_sensitivities, sc, PARAMS, ["peak_tension"], mode="adjoint", model=model)
+        t_grad = min(t_grad, t)
     # checked as the peak of the cable that has it (the same derivative), see OUTPUTS
     check_output = f"peak_tension_{int(np.argmax(ds.tension.values.max(axis=0))) + 1}"
     out = {
