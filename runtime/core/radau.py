@@ -122,20 +122,11 @@ def _generate(unit: str, functions: dict[str, ca.Function]) -> str:
     of every output per call, 8 % of the condensed model's integration time (perf, paper-swing)."""
     cg = ca.CodeGenerator(f"{unit}.c", {"with_header": False})
     for name, f in functions.items():
-        sym = ca.SX if _sx_callable(f) else ca.MX
+        sym = ca.SX if f.is_a("SXFunction") else ca.MX  # split_parametric made SX what can be
         args = [sym.sym(f"i{k}", *f.size_in(k)) for k in range(f.n_in())]
         opts = {"cse": True} if sym is ca.SX else {}
         cg.add(ca.Function(name, args, [ca.densify(y) for y in f.call(args)], opts))
     return cg.dump()
-
-
-def _sx_callable(f: ca.Function) -> bool:
-    """Whether f can be evaluated on SX: not the full model's reduced ODE, whose sparse LDL solve is MX only."""
-    try:
-        f.call([ca.SX.sym("i", *f.size_in(k)) for k in range(f.n_in())])
-    except RuntimeError:
-        return False
-    return True
 
 
 def split_parametric(ode: ca.Function, jac: ca.Function) -> tuple[ca.Function, ca.Function, ca.Function]:
@@ -145,13 +136,16 @@ def split_parametric(ode: ca.Function, jac: ca.Function) -> tuple[ca.Function, c
     The static shapes' and mode integrals' parameter terms (divisions by L, E A, ...) are in every right-hand
     side otherwise: the condensed model's right-hand side goes from 2125 to 2019 operations and its Jacobian from
     6177 to 5849, for 5 % of its integration time (enriched n = 1, paper-swing). Functions that SX cannot
-    evaluate (:func:`_sx_callable`) come back as they are, with no ``parameters`` (k = p).
+    evaluate (the full model's reduced ODE, whose sparse LDL solve is MX only) come back as they are, with no
+    ``parameters`` (k = p).
     """
-    if not (_sx_callable(ode) and _sx_callable(jac)):
-        return ode, jac, None
     X = [ca.SX.sym(f"i{k}", *ode.size_in(k)) for k in range(ode.n_in())]
+    try:
+        xdot, J = ode.call(X)[0], jac.call(X)[0]
+    except RuntimeError:
+        return ode, jac, None
     p = X[4]
-    exprs, symbols, values = ca.extract_parametric([ode.call(X)[0], jac.call(X)[0]], p)
+    exprs, symbols, values = ca.extract_parametric([xdot, J], p)
     k = ca.vertcat(p, *symbols)
     cse = {"cse": True}
     parameters = ca.Function("radau_parameters", [p], [ca.vertcat(p, *values)], ["p"], ["k"], cse)
