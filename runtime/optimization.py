@@ -118,11 +118,11 @@ class Optimization:
                     )
 
     def _hold(self, name: str):
-        from .config.profiles import ConstantProfile
+        from .config.profiles import Constant
 
         start = self.goal.start.get(name)
         value = start.position(0.0) if start is not None else self.scenario.actuation().profiles[name].position(0.0)
-        return ConstantProfile(float(value))
+        return Constant(float(value))
 
     def _check_motions(self) -> None:
         """The target and start motions themselves must keep the limits; a held actuator must stay held."""

@@ -18,7 +18,7 @@ from cableswing.analysis.motion_ocp import OptimizationError, Problem, interval_
 from cableswing.analysis.motion_plant import Plant
 from cableswing.config.checks import ProfileError, ScenarioError
 from cableswing.config.goals import Limits, goal_from_dict
-from cableswing.config.profiles import SplicedProfile
+from cableswing.config.profiles import Spliced
 
 OMEGA, K = 2 * math.pi * 1.3, 1.0e4  # the single mode: 1.3 Hz, spring stiffness N/m (unit mass)
 
@@ -122,7 +122,7 @@ def test_cli_names_an_unknown_goal():
 
 def test_spliced_profile_refuses_rows_that_are_not_one_motion():
     with pytest.raises(ProfileError, match="row 3: l, v do not follow"):
-        SplicedProfile(t=(0.0, 1.0), l=(0.0, 0.2), v=(0.0, 0.5), a=(0.0, 1.0), after={"kind": "constant", "value": 0.2})
+        Spliced(t=(0.0, 1.0), l=(0.0, 0.2), v=(0.0, 0.5), a=(0.0, 1.0), after={"kind": "constant", "value": 0.2})
 
 
 def test_exported_optimum_replays_the_optimisers_tensions(tmp_path):

@@ -14,7 +14,7 @@ from cableswing.config.actuation import (
     paper_actuation,
 )
 from cableswing.config.checks import ProfileError
-from cableswing.config.profiles import ConstantProfile, PaperProfile, SineProfile, profile_from_config
+from cableswing.config.profiles import Constant, Paper, Sine, profile_from_config
 
 
 def lva(profile, t):
@@ -54,7 +54,7 @@ def test_paper_continuity_and_acceleration_jump():
 
 
 def test_paper_values_and_rest_start():
-    p = PaperProfile(amplitude=0.3, frequency=0.2, t_start=2.0)
+    p = Paper(amplitude=0.3, frequency=0.2, t_start=2.0)
     omega = 2 * math.pi * 0.2
     J = 2 * 0.3 * omega / 4.0
     assert lva(p, 0.0) == [0.0, 0.0, 0.0]
@@ -177,7 +177,7 @@ def test_table_missing_file_names_key(tmp_path):
 
 def test_expression_matches_sine_and_fd():
     p = profile_from_config({"kind": "expression", "expr": "0.01*sin(pi*t)"})
-    s = SineProfile(amplitude=0.01, frequency=0.5)
+    s = Sine(amplitude=0.01, frequency=0.5)
     for t in (0.0, 0.3, 1.7):
         assert lva(p, t) == pytest.approx(lva(s, t), abs=1e-15)
     q = profile_from_config(
@@ -269,7 +269,7 @@ def test_config_round_trip():
 def test_paper_actuation_function():
     act = paper_actuation()
     l, v, a = (np.asarray(x).ravel() for x in act.function()(0.5))
-    p = lva(PaperProfile(), 0.5)
+    p = lva(Paper(), 0.5)
     assert l.tolist() == pytest.approx([p[0], p[0], 0.0, 0.0])
     assert v.tolist() == pytest.approx([p[1], p[1], 0.0, 0.0])
     assert a.tolist() == pytest.approx([p[2], p[2], 0.0, 0.0])
@@ -288,11 +288,11 @@ def test_fig9_actuation_and_evaluate():
 
 def test_actuation_rejects_undriven_and_doubly_driven_cables():
     with pytest.raises(ProfileError, match=r"cables \[3, 4\] are driven by no actuator.*constant"):
-        Actuation({"A": ConstantProfile()}, {"A": [1, 2]}, m=4)
+        Actuation({"A": Constant()}, {"A": [1, 2]}, m=4)
     with pytest.raises(ProfileError, match="cable 2 is driven by both"):
-        Actuation({"A": ConstantProfile(), "B": ConstantProfile()}, {"A": [1, 2], "B": [2, 3]}, m=3)
+        Actuation({"A": Constant(), "B": Constant()}, {"A": [1, 2], "B": [2, 3]}, m=3)
     with pytest.raises(ProfileError, match=r"actuators\.A\.cables"):
-        Actuation({"A": ConstantProfile()}, {"A": [0, 1]}, m=2)
+        Actuation({"A": Constant()}, {"A": [0, 1]}, m=2)
 
 
 def test_actuation_from_config_both_forms():
@@ -327,3 +327,17 @@ def test_velocity_of_actuation_is_derivative_of_position():
     # symbolic evaluation still works (the solver calls it with MX)
     t = ca.MX.sym("t")
     assert f(t)[0].shape == (4, 1)
+
+
+def test_every_profile_kind_has_one_name_the_public_one():
+    """cs.profiles.Sine is the class itself, by its own name: no second name for any kind anywhere in the
+    profile modules, and none bound by the registry's order."""
+    import cableswing as cs
+    from cableswing.config import basic_profiles, composite_profiles, profile_base, profiles
+
+    public = ("Paper", "Sine", "Constant", "SmoothStep", "Table", "Expression", "Shaped", "Spliced")
+    assert sorted(cls.__name__ for cls in profiles.KINDS.values()) == sorted(public)
+    for cls in profiles.KINDS.values():
+        assert getattr(cs.profiles, cls.__name__) is cls
+        for module in (profiles, basic_profiles, composite_profiles, profile_base):
+            assert [n for n, v in vars(module).items() if v is cls] in ([], [cls.__name__])

@@ -10,16 +10,16 @@ import cableswing as cs
 from cableswing.config.checks import ProfileError
 from cableswing.config.input_shapers import residual_vibration, shaper_impulses
 from cableswing.config.profiles import (
-    PaperProfile,
-    ShapedProfile,
-    SineProfile,
-    SmoothStepProfile,
+    Paper,
+    Shaped,
+    Sine,
+    SmoothStep,
     profile_from_config,
 )
 
 from .test_profiles import fd_check, lva
 
-STEP = SmoothStepProfile(height=0.1, t0=0.0, duration=0.2)
+STEP = SmoothStep(height=0.1, t0=0.0, duration=0.2)
 
 
 def residual_after(profile, f_n, zeta=0.0, t_end=2.0):
@@ -44,7 +44,7 @@ def test_residual_of_a_single_oscillator_is_the_closed_form_ratio(shaper):
     """Shaped residual / unshaped residual = V(f) = |sum A_j exp(i w t_j)| at every oscillator frequency
     (linearity: the shaped input is a sum of delayed copies); zero at the tuned one."""
     f_tuned = 2.0
-    shaped = ShapedProfile(base=STEP, frequencies=(f_tuned,), shaper=shaper)
+    shaped = Shaped(base=STEP, frequencies=(f_tuned,), shaper=shaper)
     amp, times = shaped.impulses()
     for f in (1.0, 1.7, 2.6, 3.1):
         ratio = residual_after(shaped, f) / residual_after(STEP, f)
@@ -65,9 +65,9 @@ def test_zvd_has_zero_slope_at_the_tuned_frequency_zv_does_not():
 
 
 def test_damped_mode_and_two_modes_by_convolution():
-    shaped = ShapedProfile(base=STEP, frequencies=(2.0,), damping=(0.1,), shaper="zvd")
+    shaped = Shaped(base=STEP, frequencies=(2.0,), damping=(0.1,), shaper="zvd")
     assert residual_after(shaped, 2.0, zeta=0.1) < 1e-7 * residual_after(STEP, 2.0, zeta=0.1)
-    two = ShapedProfile(base=STEP, frequencies=(2.2, 5.3), shaper="zv")
+    two = Shaped(base=STEP, frequencies=(2.2, 5.3), shaper="zv")
     assert len(two.impulses()[0]) == 4 and two.impulses()[0].sum() == pytest.approx(1.0)
     for f in (2.2, 5.3):
         assert residual_after(two, f) < 1e-7 * residual_after(STEP, f)
@@ -75,9 +75,9 @@ def test_damped_mode_and_two_modes_by_convolution():
 
 def test_compensation_keeps_the_steady_amplitude_and_delays_by_half_the_duration():
     A, f = 0.2, 0.1
-    base = SineProfile(amplitude=A, frequency=f)
-    kept = ShapedProfile(base=base, frequencies=(2.2, 5.3))
-    plain = ShapedProfile(base=base, frequencies=(2.2, 5.3), compensate=False)
+    base = Sine(amplitude=A, frequency=f)
+    kept = Shaped(base=base, frequencies=(2.2, 5.3))
+    plain = Shaped(base=base, frequencies=(2.2, 5.3), compensate=False)
     duration = kept.impulses()[1][-1]
     assert duration == pytest.approx(1 / 2.2 + 1 / 5.3)
     # a symmetric shaper's gain at f: the product of cos^2(pi f / 2 f_n), times the delay exp(-i w duration / 2)
@@ -90,7 +90,7 @@ def test_compensation_keeps_the_steady_amplitude_and_delays_by_half_the_duration
 
 
 def test_shaped_paper_start_is_continuous_at_rest_and_v_is_dl_dt():
-    p = ShapedProfile(base=PaperProfile(t_start=1.36), frequencies=(2.217, 5.31))
+    p = Shaped(base=Paper(t_start=1.36), frequencies=(2.217, 5.31))
     assert lva(p, 0.0) == [0.0, 0.0, 0.0]
     cuts = p.breakpoints(20.0)
     assert 1.36 in cuts and max(cuts) == pytest.approx(1.36 + 1 / 2.217 + 1 / 5.31)

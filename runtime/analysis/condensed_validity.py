@@ -22,9 +22,9 @@ against 678 N estimated, a warning erring on the safe side.
 
 Examples
 --------
->>> from cableswing.config.basic_profiles import PaperProfile, SmoothStepProfile
->>> declared_bandwidth(PaperProfile(amplitude=0.2, frequency=0.1, t_start=0.5)), declared_bandwidth(
-...     SmoothStepProfile(height=0.1, t0=1.0, duration=4.0))
+>>> from cableswing.config.basic_profiles import Paper, SmoothStep
+>>> declared_bandwidth(Paper(amplitude=0.2, frequency=0.1, t_start=0.5)), declared_bandwidth(
+...     SmoothStep(height=0.1, t0=1.0, duration=4.0))
 (2.0, 0.25)
 """
 

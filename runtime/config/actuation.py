@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 
 from .checks import ProfileError, unknown_key_message
-from .profiles import ConstantProfile, PaperProfile, Profile, SineProfile, profile_from_config
+from .profiles import Constant, Paper, Profile, Sine, profile_from_config
 
 
 class Actuation:
@@ -44,7 +44,7 @@ class Actuation:
 
     Examples
     --------
-    >>> act = Actuation({"A": ConstantProfile(0.1)}, {"A": [1, 2]}, m=2)
+    >>> act = Actuation({"A": Constant(0.1)}, {"A": [1, 2]}, m=2)
     >>> act.cable_actuator
     ('A', 'A')
     >>> act.function()(0.0)[0].full().ravel().tolist()
@@ -195,7 +195,7 @@ def paper_actuation(m: int = 4) -> Actuation:
     ('A', 'A', 'B', 'B')
     """
     groups = default_groups(m, "pairs")
-    profiles = {name: (PaperProfile() if name == "A" else ConstantProfile(0.0)) for name in groups}
+    profiles = {name: (Paper() if name == "A" else Constant(0.0)) for name in groups}
     return Actuation(profiles, groups, m)
 
 
@@ -205,10 +205,10 @@ def fig9_actuation(m: int = 4) -> Actuation:
     Examples
     --------
     >>> fig9_actuation().profile_of(3)
-    SineProfile(amplitude=0.01, frequency=0.5, phase=0.0, offset=0.0)
+    Sine(amplitude=0.01, frequency=0.5, phase=0.0, offset=0.0)
     """
     groups = default_groups(m, "each")
-    return Actuation({name: SineProfile(amplitude=0.01, frequency=0.5) for name in groups}, groups, m)
+    return Actuation({name: Sine(amplitude=0.01, frequency=0.5) for name in groups}, groups, m)
 
 
 def actuation_from_config(

@@ -6,7 +6,7 @@ defaults; :mod:`cableswing.config.profiles` is their public face and
 
 Examples
 --------
->>> PaperProfile(amplitude=0.3).breakpoints(20.0)
+>>> Paper(amplitude=0.3).breakpoints(20.0)
 (1.0,)
 """
 
@@ -27,7 +27,7 @@ from .profile_tables import read_table, resolve_path
 
 
 @dataclass(frozen=True)
-class PaperProfile(Profile):
+class Paper(Profile):
     """The paper's profile: a constant-jerk start, then a sine (docs/model.md section 8).
 
     For t < Ts: l = J t^3 / 6 with J = 2 A omega / Ts^2 and omega = 2 pi f;
@@ -45,7 +45,7 @@ class PaperProfile(Profile):
 
     Examples
     --------
-    >>> p = PaperProfile()
+    >>> p = Paper()
     >>> p.breakpoints(20.0)
     (1.0,)
     >>> round(p.jerk, 6)     # 2 * 0.2 * 2 pi * 0.1 / 1^2
@@ -93,12 +93,12 @@ class PaperProfile(Profile):
 
 
 @dataclass(frozen=True)
-class SineProfile(Profile):
+class Sine(Profile):
     """l = offset + A sin(2 pi f t + phase).
 
     Examples
     --------
-    >>> round(float(SineProfile(amplitude=0.01, frequency=0.5).function()(0.5)[0]), 12)  # 0.01 sin(pi/2)
+    >>> round(float(Sine(amplitude=0.01, frequency=0.5).function()(0.5)[0]), 12)  # 0.01 sin(pi/2)
     0.01
     """
 
@@ -114,12 +114,12 @@ class SineProfile(Profile):
 
 
 @dataclass(frozen=True)
-class ConstantProfile(Profile):
+class Constant(Profile):
     """l = value for all t (an actuator held still).
 
     Examples
     --------
-    >>> float(ConstantProfile(0.05).function()(3.0)[0])
+    >>> float(Constant(0.05).function()(3.0)[0])
     0.05
     """
 
@@ -133,7 +133,7 @@ class ConstantProfile(Profile):
 
 
 @dataclass(frozen=True)
-class SmoothStepProfile(Profile):
+class SmoothStep(Profile):
     """A C2 step of ``height`` between t0 and t0 + duration.
 
     l = 0 for t <= t0, l = height for t >= t0 + duration, and in between the
@@ -143,7 +143,7 @@ class SmoothStepProfile(Profile):
 
     Examples
     --------
-    >>> p = SmoothStepProfile(height=0.1, t0=1.0, duration=2.0)
+    >>> p = SmoothStep(height=0.1, t0=1.0, duration=2.0)
     >>> float(p.function()(2.0)[0])
     0.05
     >>> p.breakpoints(10.0)
@@ -166,7 +166,7 @@ class SmoothStepProfile(Profile):
 
 
 @dataclass(frozen=True)
-class TableProfile(Profile):
+class Table(Profile):
     """Tabulated l(t) interpolated by a monotone cubic (PCHIP), which cannot overshoot.
 
     Interpolation: the piecewise cubic Hermite interpolant of Fritsch and
@@ -195,7 +195,7 @@ class TableProfile(Profile):
 
     Examples
     --------
-    >>> p = TableProfile(t=(0.0, 1.0, 1.001, 3.0), l=(0.0, 0.0, 0.1, 0.1))
+    >>> p = Table(t=(0.0, 1.0, 1.001, 3.0), l=(0.0, 0.0, 0.1, 0.1))
     >>> [round(float(x), 6) for x in p.function()(0.0)]    # starts at rest
     [0.0, 0.0, 0.0]
     >>> round(float(p.function()(2.0)[0]), 12)             # no overshoot past the last value
@@ -261,7 +261,7 @@ class TableProfile(Profile):
 
 
 @dataclass(frozen=True)
-class ExpressionProfile(Profile):
+class Expression(Profile):
     """l(t) given as a formula string in ``t``, evaluated in a closed namespace.
 
     Allowed: numbers, t, pi, e, + - * / **, single comparisons (for
@@ -273,7 +273,7 @@ class ExpressionProfile(Profile):
 
     Examples
     --------
-    >>> p = ExpressionProfile(expr="0.01*sin(pi*t)")
+    >>> p = Expression(expr="0.01*sin(pi*t)")
     >>> round(float(p.function()(0.5)[0]), 6)
     0.01
     """

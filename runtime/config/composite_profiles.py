@@ -17,7 +17,7 @@ import casadi as ca
 import numpy as np
 
 # the basic kinds are defined (so registered) before these, which build on them: KINDS lists them first
-from .basic_profiles import SineProfile  # noqa: F401  (also the docstrings' examples use it)
+from .basic_profiles import Sine  # noqa: F401  (also the docstrings' examples use it)
 from .checks import ProfileError, join_key
 from .input_shapers import residual_vibration, shaper_impulses, steady_gain
 from .profile_base import Profile, profile_from_config, times_inside
@@ -35,7 +35,7 @@ def _base_profile(key, v):
 
 
 @dataclass(frozen=True)
-class ShapedProfile(Profile):
+class Shaped(Profile):
     """A base motion convolved with a ZV or ZVD input shaper tuned to modes of the rig.
 
     l(t) = l_b(0) + (1 / g) sum_j A_j (l_b(t - t_j) - l_b(0)), with the base
@@ -77,7 +77,7 @@ class ShapedProfile(Profile):
 
     Examples
     --------
-    >>> p = ShapedProfile(base=SineProfile(amplitude=0.2, frequency=0.1), frequencies=(2.0,), shaper="zv")
+    >>> p = Shaped(base=Sine(amplitude=0.2, frequency=0.1), frequencies=(2.0,), shaper="zv")
     >>> p.impulses()[1].tolist(), p.breakpoints(10.0)
     ([0.0, 0.25], (0.25,))
     >>> round(float(p.function()(2.625)[0]), 12)   # 0.2 sin(2 pi 0.1 (t - 0.125)): amplitude kept, delayed
@@ -104,7 +104,7 @@ class ShapedProfile(Profile):
         super().__post_init__()
         if isinstance(self.base, Mapping):
             object.__setattr__(self, "base", profile_from_config(self.base, key_prefix="base"))
-        if isinstance(self.base, ShapedProfile):
+        if isinstance(self.base, Shaped):
             raise ProfileError("base.kind = 'shaped': shape once, with one frequency per mode, instead of twice")
         count = len(self.mode_labels) if self.frequencies == FROM_MODES else len(self.frequencies)
         if len(self.damping) not in (0, count):
@@ -187,7 +187,7 @@ class ShapedProfile(Profile):
 
 
 @dataclass(frozen=True)
-class SplicedProfile(Profile):
+class Spliced(Profile):
     """A jerk-piecewise-constant start from a table of (t, l, v, a), then another profile from its last row.
 
     Between rows k and k + 1 the jerk is constant, j_k = (a_k+1 - a_k) / h_k,
@@ -204,8 +204,8 @@ class SplicedProfile(Profile):
 
     Examples
     --------
-    >>> p = SplicedProfile(t=(0.0, 1.0), l=(0.0, 1 / 6), v=(0.0, 0.5), a=(0.0, 1.0),
-    ...                    after={"kind": "expression", "expr": "1/6 + t/2 + t**2/2"})
+    >>> p = Spliced(t=(0.0, 1.0), l=(0.0, 1 / 6), v=(0.0, 0.5), a=(0.0, 1.0),
+    ...                after={"kind": "expression", "expr": "1/6 + t/2 + t**2/2"})
     >>> [round(float(x), 6) for x in p.function()(0.5)]     # jerk 1 from rest
     [0.020833, 0.125, 0.5]
     >>> p.breakpoints(5.0)

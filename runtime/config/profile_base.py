@@ -150,7 +150,7 @@ def profile_from_config(cfg: Mapping[str, Any], base_dir: Path | None = None, *,
     --------
     >>> import cableswing.config.profiles   # defines, so registers, every kind
     >>> profile_from_config({"kind": "paper", "amplitude": 0.3})
-    PaperProfile(amplitude=0.3, frequency=0.1, t_start=1.0)
+    Paper(amplitude=0.3, frequency=0.1, t_start=1.0)
     """
     if not isinstance(cfg, Mapping):
         raise ProfileError(f"{key_prefix or 'profile'} = {cfg!r}: expected a table with key 'kind'")

@@ -23,45 +23,37 @@ Examples
 >>> round(float(v), 6)   # 0.01 * pi
 0.031416
 >>> profile_from_config({"kind": "paper", "amplitude": 0.3})
-PaperProfile(amplitude=0.3, frequency=0.1, t_start=1.0)
+Paper(amplitude=0.3, frequency=0.1, t_start=1.0)
 """
 
 from __future__ import annotations
 
 from .basic_profiles import (
-    ConstantProfile,
-    ExpressionProfile,
-    PaperProfile,
-    SineProfile,
-    SmoothStepProfile,
-    TableProfile,
+    Constant,
+    Expression,
+    Paper,
+    Sine,
+    SmoothStep,
+    Table,
 )
-from .composite_profiles import ShapedProfile, SplicedProfile
+from .composite_profiles import Shaped, Spliced
 from .profile_base import KINDS, Profile, config_keys, profile_from_config
 from .profile_checks import FROM_MODES, finite, positive
 
 __all__ = [
+    "Constant",
+    "Expression",
     "FROM_MODES",
     "KINDS",
     "NUMERIC_PROFILE_KEYS",
     "PROFILE_KEYS",
-    "Constant",
-    "ConstantProfile",
-    "Expression",
-    "ExpressionProfile",
     "Paper",
-    "PaperProfile",
     "Profile",
     "Shaped",
-    "ShapedProfile",
     "Sine",
-    "SineProfile",
     "SmoothStep",
-    "SmoothStepProfile",
     "Spliced",
-    "SplicedProfile",
     "Table",
-    "TableProfile",
     "profile_from_config",
 ]
 
@@ -72,13 +64,3 @@ PROFILE_KEYS: dict[str, dict[str, tuple]] = {kind: config_keys(cls) for kind, cl
 NUMERIC_PROFILE_KEYS = tuple(
     sorted({k for keys in PROFILE_KEYS.values() for k, (_, chk) in keys.items() if chk in (finite, positive)})
 )
-
-# the short names of the public API: cableswing.profiles.Sine(amplitude=0.05, frequency=0.5)
-Paper = PaperProfile
-Sine = SineProfile
-Constant = ConstantProfile
-SmoothStep = SmoothStepProfile
-Table = TableProfile
-Expression = ExpressionProfile
-Shaped = ShapedProfile
-Spliced = SplicedProfile
