@@ -11,7 +11,7 @@ the cost: wall time of one simulation (compiled, model loaded) against that
 of the gradient of one output with respect to all parameters.
 
 ``--cost`` runs :func:`gradient_cost` alone, the gradient-cost row of
-benchmarks/bench.py: its cost at the case's tolerance and its accuracy.
+benchmarks/targets.py (case 6 of ``make bench``): its cost at the case's tolerance and its accuracy.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ without second-order indices, N (D + 2) runs: N = 128 gives 1280 (``--quick``: N
     .venv/bin/python benchmarks/study_bench.py --quick
     .venv/bin/python benchmarks/study_bench.py --reference results/study-full-radau
 
-``sobol_condensed(quick)`` returns everything as a dict, for benchmarks/bench.py.
+``sobol_condensed(quick)`` returns everything as a dict, for benchmarks/targets.py (case 6 of ``make bench``).
 """
 
 from __future__ import annotations

@@ -38,7 +38,7 @@ from ..io.atomic import atomic_path
 log = logging.getLogger("cableswing")
 
 #: -O1 compiles the n = 10 functions in a few seconds; -O2 and -O3 take longer for no measured gain
-#: (benchmarks/bench.py reports the evaluation times)
+#: (case 1 of `make bench`, benchmarks/swing_baselines.py, reports the evaluation times)
 FLAGS = ("-O1", "-fPIC", "-shared")
 
 
