@@ -254,7 +254,9 @@ def write_case(name: str, res: dict, args: argparse.Namespace, started: dict) ->
     run), the options, then the case's own numbers."""
     path = case_json(name, res, args.quick)
     options = {k: v for k, v in vars(args).items() if k != "child"}
-    command = " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])
+    script = Path(sys.argv[0]).resolve()
+    script = script.relative_to(ROOT) if ROOT in script.parents else script
+    command = " ".join([".venv/bin/python", str(script), *sys.argv[1:]])
     write_json(path, {"case": name, "command": command, "machine": started, "args": options, **res})
     return path
 

@@ -89,3 +89,55 @@ def test_the_runner_reaches_every_case_through_plain_imports():
 )
 def test_the_checks_catch_what_they_are_for(sources, cyclic, hidden):
     assert len(cycles(edges(sources))) == cyclic and len(hidden_imports(sources)) == hidden
+
+
+def top_level_names(text: str) -> set[str]:
+    names = set()
+    for node in ast.parse(text).body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            names |= {t.id for t in targets if isinstance(t, ast.Name)}
+    return names
+
+
+def runner_cases() -> dict[str, str]:
+    """The runner's CASES: case number -> module name, read from bench.py."""
+    for node in ast.parse(SOURCES["bench"]).body:
+        if isinstance(node, ast.Assign) and getattr(node.targets[0], "id", "") == "CASES":
+            return {k.value: v.id for k, v in zip(node.value.keys, node.value.values)}
+    raise AssertionError("bench.py has no CASES")
+
+
+def child_tasks(text: str) -> set[str]:
+    """The keys of a module's CHILDREN dict (the tasks ``--child TASK`` runs)."""
+    for node in ast.parse(text).body:
+        if isinstance(node, (ast.Assign, ast.AnnAssign)) and isinstance(node.value, ast.Dict):
+            target = node.target if isinstance(node, ast.AnnAssign) else node.targets[0]
+            if getattr(target, "id", "") == "CHILDREN":
+                return {k.value for k in node.value.keys}
+    return set()
+
+
+def test_every_case_has_the_runners_interface():
+    """What bench.py and bench_common.case_main call: add_arguments, run, report, CHILDREN, and the main guard."""
+    cases = runner_cases()
+    assert sorted(cases, key=int) == [str(k) for k in range(1, 8)]
+    for module in cases.values():
+        text = SOURCES[module]
+        assert {"add_arguments", "run", "report", "CHILDREN"} <= top_level_names(text), module
+        assert "case_main(sys.modules[__name__]" in text, module
+
+
+def test_every_fresh_process_names_a_task_its_module_has():
+    """run_child("module", "task", ...) in any benchmark: module.CHILDREN has "task" (else the child exits with
+    a KeyError only when the hour-long run reaches it)."""
+    calls = []
+    for m, text in SOURCES.items():
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", "") == "run_child":
+                calls.append((m, node.args[0].value, node.args[1].value))
+    assert {(c, t) for _, c, t in calls} >= {("n_scaling", "prepare"), ("batch_throughput", "batch")}
+    for m, case, task in calls:
+        assert task in child_tasks(SOURCES[case]), f"{m}: run_child({case!r}, {task!r})"
