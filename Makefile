@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 RUNTIME_STAMP := $(VENV)/.runtime-stamp
 OUT    ?= results/paper-swing
 
-.PHONY: venv model test fuzz demo bench clean
+.PHONY: venv model references test fuzz demo bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,12 @@ $(RUNTIME_STAMP): pyproject.toml
 ## regenerate generated/ (SymPy stage); ARGS="--n 10 --sheaves 1,1" for other models
 model: $(STAMP)
 	$(PY) -m cableswing.modeling.generate $(ARGS)
+
+## measure the converged references the package ships (the demo's; minutes): runtime/references/, keyed by a hash
+## of the physics and the models, so a stale one is never read (tests/test_shipped_references.py checks they are current)
+references: $(RUNTIME_STAMP)
+	rm -f runtime/references/*.nc
+	$(VENV)/bin/cableswing reference --case paper-swing --rerun --into runtime/references
 
 ## ruff (lint and format) and the tests
 test: $(STAMP)

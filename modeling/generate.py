@@ -3,7 +3,9 @@
 ``python -m cableswing.modeling.generate`` (what ``make model`` runs) writes
 the default set: the paper's rig (4 cables, 3 sheaves each) for n = 1..12
 with both bases and both constraint variants, and the two-rope hoist
-(2 cables, 1 sheave each) for the same n. Any other set on request, e.g.::
+(2 cables, 1 sheave each) for the same n, and the paper rig's enriched linear
+models at n = 16 and 24, the converged reference's upper rungs. Any other set
+on request, e.g.::
 
     python -m cableswing.modeling.generate --n 10 --basis paper --constraint exact --sheaves 1,2,3
 """
@@ -24,11 +26,16 @@ from .rig import ModelSpec, Rig
 PAPER_RIG = (3, 3, 3, 3)
 HOIST_RIG = (1, 1)
 DEFAULT_N = tuple(range(1, 13))
+#: the converged reference's upper rungs (runtime's analysis/converged.py): on a 400 m rope the joint tensions
+#: still move 3.8 N from n = 16 to 24, where the paper rig's stop moving by n = 8; 22 s and 47 s to derive
+#: (n = 32 takes 684 s, and is left to `--n 32 --out DIR`)
+LADDER_N = (16, 24)
 
 
 def default_specs() -> list[ModelSpec]:
     combos = itertools.product((PAPER_RIG, HOIST_RIG), ("paper", "enriched"), ("linear", "exact"), DEFAULT_N)
-    return [ModelSpec(n=n, basis=b, constraint=c, sheaves=s) for s, b, c, n in combos]
+    specs = [ModelSpec(n=n, basis=b, constraint=c, sheaves=s) for s, b, c, n in combos]
+    return specs + [ModelSpec(n=n, basis="enriched", constraint="linear", sheaves=PAPER_RIG) for n in LADDER_N]
 
 
 def _int_list(text: str) -> list[int]:

@@ -1,6 +1,7 @@
 """The ``cableswing`` command line.
 
 cableswing simulate  [SCENARIO | --case NAME] [--set key=value ...] [--out DIR] [--no-plots] [--compare-converged]
+                     [--estimate-error]
 cableswing statics   [SCENARIO | --case NAME] [--set ...] [--json]
 cableswing crosscheck [SCENARIO | --case NAME] [--set ...] [--json]
 cableswing modes     [SCENARIO | --case NAME] [--set ...] [--count K] [--json] [--out DIR]
@@ -13,6 +14,8 @@ cableswing study     [SCENARIO | --case NAME] [--set ...] --ranges RANGES --samp
 cableswing sensitivity [SCENARIO | --case NAME] [--set ...] --params E,m_c,... [--outputs ...]
                      [--mode forward|adjoint] [--out DIR] [--json]
 cableswing condensation-check [SCENARIO | --case NAME] [--set ...] [--threshold N] [--reference same|converged]
+                     [--json]
+cableswing reference [SCENARIO | --case NAME] [--set ...] [--tolerance N] [--budget S] [--rerun] [--into DIR]
                      [--json]
 cableswing optimize  [SCENARIO | --case NAME] --goal GOAL.toml|NAME [--set ...] [--out DIR] [--no-plots]
 cableswing cases
@@ -34,8 +37,9 @@ from . import interrupts
 from .analysis.amplitude_sweep import amplitude_study, first_departure
 from .analysis.condensation_check import REFERENCES, THRESHOLD_N
 from .analysis.condensed_validity import validity_text
-from .analysis.converged import converged_error
+from .analysis.converged import BUDGET_S, TOLERANCE_N, converged_description, converged_reference, ship_reference
 from .analysis.convergence_sweep import convergence_study
+from .analysis.error_estimate import estimate_text
 from .analysis.global_sensitivity import PLOT_FILE, RESULT_FILE
 from .analysis.modes import to_dict as modes_to_dict
 from .analysis.sweep_runs import to_json
@@ -100,6 +104,8 @@ def _print_summary(sc: Scenario, res: Result) -> None:
         print("safety factor      " + " ".join(f"{x:8.3f}" for x in s["safety_factor_dynamic"]))
     if s["condensed_validity"]:
         print(f"condensed model: {validity_text(s['condensed_validity'])}")
+    if s["error_estimate"]:
+        print(estimate_text(s["error_estimate"]))
     for w in s["warnings"]:
         print(f"WARNING: {w}")
     print(
@@ -113,7 +119,7 @@ def cmd_simulate(args) -> int:
     out = Path(args.out or sc.output.dir)
     with result_folder(out) as tmp:  # checked and locked before the work, swapped in whole after it
         sim = Simulation(sc)
-        res = sim.run(progress=True)
+        res = sim.run(progress=True, estimate_error=args.estimate_error)
         converged = _converged_run(sim) if args.compare_converged else None
         names = [p.name for p in res.write(tmp, plots=not args.no_plots and sc.output.plots, converged=converged)]
     _print_summary(sc, res)
@@ -125,19 +131,19 @@ def cmd_simulate(args) -> int:
 
 
 def _converged_run(sim: Simulation) -> Result:
-    conv = sim.converged()
-    print(f"converged model: {_model_text(conv.scenario.model_description())}")
-    return conv.run(progress=True)
+    say = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
+    return sim.converged(say=say)
 
 
 def _print_converged(res: Result, converged: Result) -> None:
     d = res.compare(converged)["tension"]
-    own = converged_error(converged.scenario)
-    note = f"; the converged model is within {own:.3g} N of enriched n = 16 at rtol 1e-10 on paper-swing" if own else ""
+    record = json.loads(converged.ds.attrs["converged_reference"])
+    levels = ", ".join(f"n = {lv['n']} in {lv['wall_s']:.1f} s" for lv in record["levels"])
+    print(f"converged model: {converged_description(record)} (levels run: {levels})")
     print(
-        f"against the converged model ({converged.label()}, {converged.ds.attrs['solve_wall_s']:.2f} s integration): "
+        f"against the converged model ({converged.label()}): "
         f"max pointwise tension difference {d['max_N']:.4g} N ({d['relative_to_peak']:.2%} of the peak tension), "
-        f"cable {d['cable']} at t = {d['time_s']:.4g} s{note}"
+        f"cable {d['cable']} at t = {d['time_s']:.4g} s"
     )
 
 
@@ -388,6 +394,27 @@ def cmd_condensation_check(args) -> int:
     return 0
 
 
+def cmd_reference(args) -> int:
+    sc = _scenario(args)
+    say = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
+    ref = converged_reference(sc, args.tolerance, say, cache=not args.rerun, budget_s=args.budget)
+    if args.into:
+        print(f"wrote {ship_reference(ref, sc, args.into, args.budget)}", file=sys.stderr)
+    print(json.dumps(ref.record(), indent=1) if args.json else f"converged model: {ref.describe()}")
+    return 0
+
+
+def _reference_parser(sub) -> None:
+    s = sub.add_parser("reference", help="measure a scenario's converged model: n and rtol refined until it converges")
+    _common(s)
+    s.add_argument("--tolerance", type=float, default=TOLERANCE_N, help="N: stop when the tensions move less")
+    s.add_argument("--budget", type=float, default=BUDGET_S, help="s: do not start a level that would pass it")
+    s.add_argument("--rerun", action="store_true", help="measure again, also where a reference is kept")
+    s.add_argument("--into", type=Path, help="also write it, compressed, into this folder (make references)")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_reference)
+
+
 def _condensation_check_parser(sub) -> None:
     s = sub.add_parser(
         "condensation-check", help="the condensed model (reduction=condensed) against the full model on a scenario"
@@ -470,7 +497,13 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--compare-converged",
         action="store_true",
-        help="also run the converged model (enriched, n = 4, Radau at rtol 1e-8): tensions_vs_converged.png",
+        help="also measure the converged model (enriched basis, n and rtol refined until the tensions move < 1 N): "
+        "converged.nc, tensions_vs_converged.png",
+    )
+    s.add_argument(
+        "--estimate-error",
+        action="store_true",
+        help="also run a refined companion (enriched, 2n, rtol / 10): error_estimate_N in the summary and result.nc",
     )
     s.set_defaults(func=cmd_simulate)
     s = sub.add_parser("statics", help="static equilibrium: tension and end displacement per cable")
@@ -555,6 +588,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_sensitivity)
     _condensation_check_parser(sub)
+    _reference_parser(sub)
     s = sub.add_parser("optimize", help="design the actuators' start-up motion for a goal; optimized.toml in --out")
     _common(s)
     s.add_argument("--goal", required=True, help=f"goal TOML file, or a shipped goal: {', '.join(list_goals())}")

@@ -6,6 +6,8 @@
                            ``python -m cableswing.modeling.generate --out DIR``, e.g. n = 16)
 ``CABLESWING_CACHE``       folder of compiled libraries (default ``$XDG_CACHE_HOME/cableswing/compiled``,
                            else ``~/.cache/cableswing/compiled``)
+``CABLESWING_REFERENCES``  folder of measured converged references (default
+                           ``$XDG_CACHE_HOME/cableswing/references``, else ``~/.cache/cableswing/references``)
 ``CABLESWING_NO_COMPILE``  any non-empty value: never compile; CasADi's virtual machine evaluates
 ``CC``                     the C compiler (default ``cc``, then ``gcc`` on ``PATH``)
 ``OPENBLAS_NUM_THREADS``   set to 1 unless the user set it (see below)
@@ -45,6 +47,16 @@ def cache_dir() -> Path:
         return Path(root)
     base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
     return Path(base) / "cableswing" / "compiled"
+
+
+def reference_dir() -> Path:
+    """Folder of measured converged references (``CABLESWING_REFERENCES``, default beside the compiled
+    libraries): results keyed by a hash of what produced them, so a repeated comparison runs nothing."""
+    root = os.environ.get("CABLESWING_REFERENCES")
+    if root:
+        return Path(root)
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "cableswing" / "references"
 
 
 def compile_disabled() -> bool:

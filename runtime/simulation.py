@@ -14,7 +14,8 @@ True
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -24,7 +25,8 @@ import xarray as xr
 
 from .analysis.condensation_check import THRESHOLD_N, condensation_check
 from .analysis.condensed_validity import scenario_validity, validity_warning
-from .analysis.converged import converged_scenario, pose_difference, tension_difference
+from .analysis.converged import TOLERANCE_N, converged_reference, pose_difference, tension_difference
+from .analysis.error_estimate import companion_scenario, error_estimate, estimate_warning
 from .analysis.local_sensitivity import Sensitivities, local_sensitivities
 from .analysis.modes import ModalResult, modal_analysis
 from .analysis.shaper_tuning import tune_to_modes, untuned_actuators
@@ -111,6 +113,9 @@ class Result:
             "slack_full_model": json.loads(ds.attrs.get("slack_full_model", "null")),
             # a condensed run's estimated error and the mode separation it comes from; None: not condensed
             "condensed_validity": json.loads(ds.attrs.get("condensed_validity", "null")),
+            # max |T - T_converged| estimated from a refined companion run (run(estimate_error=True)); None: not run
+            "error_estimate_N": ds.attrs.get("error_estimate_N"),
+            "error_estimate": json.loads(ds.attrs.get("error_estimate", "null")),
             **self.rope_summary(),
             "warnings": self.warnings(),
         }
@@ -143,6 +148,10 @@ class Result:
             )
         if self.scenario.model.reduction == "condensed":
             out += self._condensed_warnings(bool(slack))
+        if "error_estimate" in self.ds.attrs:
+            static = json.loads(self.ds.attrs["static_tension_N"])
+            threshold = self.scenario.output.warn_threshold(static)
+            out += [w for w in [estimate_warning(json.loads(self.ds.attrs["error_estimate"]), threshold)] if w]
         for cable, spans in slack.get("intervals", {}).items():
             more = f" and {len(spans) - 4} more" if len(spans) > 4 else ""
             out.append(f"cable {cable} slack in " + ", ".join(f"{a:g}-{b:g} s" for a, b in spans[:4]) + more)
@@ -269,10 +278,25 @@ class Simulation:
         """The result of a trajectory: every derived quantity, the energy balance."""
         return Result(pipeline.dataset(self.setup, self.start[0], trajectory), self.scenario)
 
-    def run(self, progress: bool = False) -> Result:
+    def run(self, progress: bool = False, estimate_error: bool = False) -> Result:
         """All phases. A condensed run that finds a cable slack also runs the full model up to that time
         (:mod:`cableswing.analysis.slack_confirmation`): the error, or the result's warnings and its attribute
-        ``slack_full_model``, say when the full model goes slack."""
+        ``slack_full_model``, say when the full model goes slack. ``estimate_error``: also run the refined
+        companion (:mod:`cableswing.analysis.error_estimate`) and record ``error_estimate_N``."""
+        t0 = time.perf_counter()
+        res = self._run(progress)
+        if estimate_error:
+            t1 = time.perf_counter()
+            companion = companion_scenario(self.scenario)
+            estimate = error_estimate(self.scenario, res.ds, companion, pipeline.simulate(companion))
+            # the estimate's cost beside the run's, both wall times of this process
+            estimate["cost"] = {"run_wall_s": t1 - t0, "companion_wall_s": time.perf_counter() - t1}
+            estimate["cost"]["ratio"] = estimate["cost"]["companion_wall_s"] / estimate["cost"]["run_wall_s"]
+            res.ds.attrs["error_estimate_N"] = estimate["error_estimate_N"]
+            res.ds.attrs["error_estimate"] = json.dumps(estimate)
+        return res
+
+    def _run(self, progress: bool) -> Result:
         if self.scenario.model.reduction != "condensed":
             return self.outputs(self.integrate(progress))
         try:
@@ -304,10 +328,15 @@ class Simulation:
             self.scenario, list(parameters), list(outputs), mode=mode, model=self.model, history=history
         )
 
-    def converged(self) -> Simulation:
-        """The same scenario on the converged model (enriched basis, n = 4, rtol 1e-8), to set beside
-        this one: ``res.compare(sim.converged().run())``, ``res.save(converged=...)``."""
-        return Simulation(converged_scenario(self.scenario))
+    def converged(
+        self, tolerance_N: float = TOLERANCE_N, say: Callable[[str], None] | None = None, cache: bool = True
+    ) -> Result:
+        """The same scenario on its measured converged model (:mod:`cableswing.analysis.converged`): the enriched
+        basis refined in n and rtol until the tensions move less than ``tolerance_N``; its ``ds.attrs
+        ["converged_reference"]`` says which n and rtol that took. ``res.compare(sim.converged())``,
+        ``res.save(converged=...)``."""
+        ref = converged_reference(self.scenario, tolerance_N, say, cache)
+        return Result(ref.ds, ref.scenario)
 
     def condensation_check(self, threshold_N: float = THRESHOLD_N, reference: str = "same") -> dict:
         """The condensed model's tension and pose differences from the full model on this scenario, and both

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 
 import numpy as np
@@ -15,6 +16,21 @@ _QUIET = [HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.function
 settings.register_profile("ci", max_examples=200, deadline=None, suppress_health_check=_QUIET)
 settings.register_profile("fuzz", max_examples=3000, deadline=None, suppress_health_check=_QUIET)
 settings.load_profile("ci")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def measured_references(tmp_path_factory):
+    """The converged references the tests measure, kept for the session (shared between tests, and with the
+    command lines they start) and never the user's cache, which a test must not read stale or fill."""
+    folder = tmp_path_factory.mktemp("references")
+    old = os.environ.get("CABLESWING_REFERENCES")
+    os.environ["CABLESWING_REFERENCES"] = str(folder)
+    yield folder
+    if old is None:
+        os.environ.pop("CABLESWING_REFERENCES", None)
+    else:
+        os.environ["CABLESWING_REFERENCES"] = old
+
 
 PAPER = {
     "g": 10.0,

@@ -99,7 +99,9 @@ def test_cli_json_against_the_converged_model():
     out = subprocess.run([*cmd, "--reference", "converged", "--json"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     res = json.loads(out.stdout)
-    assert res["reference"] == "converged" and res["full"]["model"] == "m4s3-enriched-n4-linear"
+    record = res["full"]["converged_reference"]
+    assert res["reference"] == "converged" and record["converged"]
+    assert res["full"]["model"] == f"m4s3-enriched-n{record['n']}-linear" and res["full"]["rtol"] == record["rtol"]
     assert res["full"]["integrator"] == "radau" and res["condensed"]["n"] == 1
     assert res["tension"]["max_N"] < res["threshold_N"]
     out = subprocess.run([*cmd, "--threshold", "-1"], capture_output=True, text=True)

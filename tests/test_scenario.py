@@ -56,7 +56,7 @@ def test_defaults_are_the_papers():
 
 
 def test_cases():
-    assert list_cases() == ["deep-shaft-stage", "paper-fig9", "paper-swing"]
+    assert list_cases() == ["deep-shaft-stage", "koepe-hoist", "paper-fig9", "paper-swing"]
     swing = load_case("paper-swing")
     defaults = scenario_from_dict({}, name="paper-swing")
     # the case file spells out every default but the basis (and so n): it keeps the paper's model

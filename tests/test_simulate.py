@@ -171,10 +171,12 @@ def test_compare_converged_writes_both_runs_and_their_difference(tmp_path, capsy
     assert main([*args, "--compare-converged", "--out", str(tmp_path)]) == 0
     text = capsys.readouterr().out
     own, conv = (xr.load_dataset(tmp_path / name) for name in ("result.nc", "converged.nc"))
-    model = json.loads(conv.attrs["scenario"])
-    assert model["model"]["basis"] == "enriched" and model["model"]["n"] == 4
-    assert model["solver"]["integrator"] == "auto" and model["solver"]["rtol"] == 1e-8
+    model, record = json.loads(conv.attrs["scenario"]), json.loads(conv.attrs["converged_reference"])
+    assert record["converged"] and record["change_N"] < record["tolerance_N"] == 1.0
+    assert model["model"]["basis"] == "enriched" and model["model"]["n"] == record["n"] >= 8
+    assert model["solver"]["integrator"] == "auto" and model["solver"]["rtol"] == record["rtol"]
     assert conv.attrs["integrator"] == "radau"  # damped: auto's Radau
+    assert f"converged model: enriched n = {record['n']}, rtol {record['rtol']:g}: converged" in text
     assert json.loads(own.attrs["scenario"])["model"]["n"] == 2  # the scenario's own run is untouched
     d = np.abs(own.tension.values - conv.tension.values)  # independent of Result.compare
     k, i = np.unravel_index(d.argmax(), d.shape)

@@ -6,7 +6,7 @@ over time and cables, when and on which cable it occurs, the largest pose differ
 frequencies of both models linearised about the static state (the condensation keeps the platform's
 stiffness and inertia, so they agree unless the cable modes come down near the platform's). The full model
 is the scenario's own basis and n (``reference="same"``) or the converged model (``"converged"``:
-:func:`cableswing.analysis.converged.converged_scenario`).
+:func:`cableswing.analysis.converged.converged_reference`, measured by refining n and rtol).
 
 Examples
 --------
@@ -19,6 +19,8 @@ Examples
 
 from __future__ import annotations
 
+import json
+
 import casadi as ca
 import numpy as np
 
@@ -29,7 +31,7 @@ from ..core.model import Model, load_model
 from ..core.pipeline import simulate
 from ..core.statics import static_equilibrium
 from .condensed_validity import scenario_validity
-from .converged import converged_scenario, pose_difference, tension_difference
+from .converged import converged_reference, pose_difference, tension_difference
 from .modes import modal_analysis
 
 #: N; the condensed model's error on paper-swing against the converged model is 1.8 N with eta = 1e-4 s and
@@ -47,8 +49,7 @@ def check_scenarios(sc: Scenario, reference: str = "same") -> tuple[Scenario, Sc
     # the condensed model on CVODES, whose Adams steps suit it (no stiff cable modes left); the full one keeps
     # the scenario's integrator
     cond = sc.replace(reduction="condensed", integrator="cvodes")
-    full = sc.replace(reduction="none")
-    return cond, converged_scenario(full) if reference == "converged" else full
+    return cond, sc.replace(reduction="none")
 
 
 def condensed_frequencies(model: Model, p, l0) -> np.ndarray:
@@ -74,6 +75,11 @@ def condensation_check(sc: Scenario, threshold_N: float = THRESHOLD_N, reference
     cond_sc, full_sc = check_scenarios(sc, reference)
     runs = {}
     for key, s in (("condensed", cond_sc), ("full", full_sc)):
+        if key == "full" and reference == "converged":
+            ref = converged_reference(s)
+            s, ds = ref.scenario, ref.ds
+            runs[key] = (s, load_model(**s.model_spec()), ds)
+            continue
         model = load_model(**s.model_spec())
         runs[key] = (s, model, simulate(s, model))
     diff = tension_difference(runs["condensed"][2], runs["full"][2])
@@ -97,6 +103,8 @@ def condensation_check(sc: Scenario, threshold_N: float = THRESHOLD_N, reference
     }
     for key, (s, _, ds) in runs.items():
         out[key] = {**s.model_description(), "solve_wall_s": float(ds.attrs["solve_wall_s"])}
+    if reference == "converged":
+        out["full"]["converged_reference"] = json.loads(runs["full"][2].attrs["converged_reference"])
     out["warnings"] = warnings(out)
     return out
 

@@ -1,58 +1,259 @@
-"""The converged model of a scenario, and the pointwise differences between two results of one scenario.
+"""The converged model of a scenario, measured: refine n and tighten rtol until the tensions stop moving.
 
-The paper's basis at n = 10 drifts out of phase with the converged tensions (its platform frequencies are
-about 1 % off), so its tension extremes agree while its pointwise tensions do not: judge a model against
-the converged one. The converged model here is an enriched model shipped in generated/, at a tight
-tolerance on the integrator "auto" picks for it; :data:`CONVERGED_ERROR_N` says how far it is from the
-converged reference (enriched n = 16, rtol 1e-10), which the runtime does not ship.
+No fixed model is converged on every rig. The enriched basis at n = 4 is 0.2 N from n = 12 on the paper's
+7 m rig, and 6.4 N on a 400 m shaft rope (the deep-shaft-stage case), where the joint tensions converge
+slowly in n. So the converged reference is measured: the scenario runs on the enriched basis and the
+full model up the ladder :data:`LADDER` of (n, rtol), and stops at the first level whose joint-tension
+history is within ``tolerance_N`` (default :data:`TOLERANCE_N`) of the level below, over all time and
+cables. The result says which n and rtol it reached, how far it moved in its last step, and whether it
+converged at all: a ladder that runs out of generated models before the tolerance is met is reported as
+not converged, never passed off as converged.
+
+A measured reference is kept in :func:`cableswing.settings.reference_dir`, keyed by a hash of the
+scenario's physics, the ladder, the tolerance, the budget and the digests of the models it ran, so the same
+comparison runs nothing the second time; the package ships the demo's (:data:`SHIPPED`, written by
+``make references``), which are found under the same key and so are never used for other physics or models.
 
 Examples
 --------
 >>> from cableswing.config.cases import load_case
->>> sc = converged_scenario(load_case("paper-swing"))
->>> sc.model.basis, sc.model.n, sc.solver.integrator, sc.model_description()["integrator"]
-('enriched', 4, 'auto', 'cvodes')
->>> converged_scenario(load_case("paper-swing").replace(eta=1e-4)).model_description()["integrator"]
-'radau'
+>>> sc = load_case("paper-swing").replace(t_end=0.5, eta=1e-4)
+>>> [(lv.n, lv.rtol) for lv in ladder(sc)][:3]
+[(4, 1e-08), (8, 1e-09), (12, 1e-10)]
+>>> reference_scenario(sc, 8, 1e-9).model_description()["model"]
+'m4s3-enriched-n8-linear'
 """
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
 import numpy as np
+import xarray as xr
 
+from .. import settings
+from ..config.checks import ScenarioError
 from ..config.scenario import Scenario
+from ..core.model import model_digest
+from ..core.pipeline import simulate
+from ..io.results import write_netcdf
 
-#: the converged model's structure. The enriched basis holds the cables' static shape exactly at any n;
-#: measured on paper-swing with eta = 1e-4 s against n = 16 (Radau, rtol 1e-8; benchmarks/default_model.py):
-#: n = 4 0.27 N in 2.4 s, n = 8 0.34 N in 6.4 s, n = 10 0.35 N in 2.9 s, n = 12 0.39 N in 5.2 s (2 shared
-#: cores). Undamped, Radau resolves the cable modes' ringing for all 20 s: 561635 steps at n = 4 (112 s on
-#: the loaded machine), and n = 12 had not finished after 25 min, which rules it out for `make demo`.
-CONVERGED_MODEL = {"basis": "enriched", "n": 4, "reduction": "none"}
-#: its solver on the ODE path (the DAE path keeps IDAS, at the same tolerances)
-#: "auto" (config/integrator_choice.py): Radau when damped (n = 4, eta = 1e-4 s, 20 s: 2.4 s against CVODES's
-#: 17 s), CVODES's Adams undamped (5 s of paper-swing: 5.0 s against Radau's 10.3 s, the two 1.2 mN apart)
-CONVERGED_SOLVER = {"integrator": "auto", "rtol": 1e-8, "atol": 1e-11}
-#: max |T - T_ref| over time and cables of the converged model against enriched n = 16, CVODES rtol 1e-10,
-#: on paper-swing (20 s), by eta [s] (benchmarks/default_model.py --ns 4 --integrators radau --rtols 1e-8);
-#: rtol 1e-7 gives 0.41 N, 1e-6 1.5 N. Undamped not measured: the n = 16 reference did not finish in 70 min
-#: on the loaded machine (n = 1 differs from this model by 4.4 N there, the cable ringing after the break).
-CONVERGED_ERROR_N = {1e-4: 0.27}
+#: N: how little the tension history must move in the last refinement. 1 N is 3e-5 of paper-swing's
+#: static tension and 1e-5 of the deep-shaft stage's, below what either rig's instruments resolve.
+TOLERANCE_N = 1.0
+#: (n, rtol) up the ladder, atol = 1e-3 rtol (the integrators' state scale). Each step halves the modal
+#: truncation at least and tightens rtol tenfold, down to 1e-10: at rtol 1e-8 the integration error on
+#: paper-swing at n = 4 is about 0.05 N (1e-7: 0.41 N), so rtol is never what stops convergence.
+#: Levels whose model is not generated are skipped: n = 16 and 24 ship for the paper rig's linear constraints, and
+#: n = 32 (684 s to derive) is used where `--n 32 --out DIR` put it on CABLESWING_MODEL_PATH.
+LADDER = ((4, 1e-8), (8, 1e-9), (12, 1e-10), (16, 1e-10), (24, 1e-10), (32, 1e-10))
+ATOL_PER_RTOL = 1e-3
+#: s: the ladder does not start a level that would take its wall time past this. Undamped, the cables' ringing
+#: keeps the pointwise tensions moving (paper-swing: 4.4 to 4.7 N between any two of n = 1, 2, 3, 4, 6 and 8),
+#: and each level costs more: 33 s at n = 4, 113 s at n = 8, over 10 min at n = 12 (rtol 1e-9, 2 loaded cores)
+BUDGET_S = 900.0
+#: a level's wall time per doubling of n, to predict the next (measured 1.5 to 3.5 on the three shipped rigs)
+COST_GROWTH = 3.0
 POSE = ("x", "y", "z", "alpha", "beta", "gamma")
+#: the references shipped with the package (`make references` measures them): the demo's, which takes minutes
+SHIPPED = Path(__file__).resolve().parents[1] / "references"
+#: bump when a change in the runtime changes what a reference holds, so old cached references are not used
+REFERENCE_FORMAT = 1
 
 
-def converged_scenario(sc: Scenario) -> Scenario:
-    """The same scenario on the converged model (enriched basis, n = 4, no condensation, tight tolerance, the
-    integrator "auto" picks for it)."""
-    solver = dict(CONVERGED_SOLVER)
-    if sc.solver.method != "ode":
-        del solver["integrator"]
-    return sc.replace(**CONVERGED_MODEL, **solver)
+@dataclass(frozen=True)
+class Level:
+    """One rung of the ladder: the model's n, the tolerance, and what it measured."""
+
+    n: int
+    rtol: float
+    change_N: float | None = None  # max |T - T_below| over time and cables; None on the first rung
+    wall_s: float | None = None
 
 
-def converged_error(sc: Scenario) -> float | None:
-    """The converged model's own measured error [N] for this scenario's damping, if it was measured."""
-    eta = set(sc.model.per_cable("eta"))
-    return CONVERGED_ERROR_N.get(eta.pop()) if len(eta) == 1 else None
+@dataclass(frozen=True)
+class ConvergedReference:
+    """A measured converged reference: the result Dataset of the level it stopped at, and every level run."""
+
+    ds: xr.Dataset
+    scenario: Scenario  # the scenario of the level it stopped at
+    levels: tuple[Level, ...]
+    tolerance_N: float
+    cached: bool = False
+    budget_s: float | None = None  # set when the budget, not the ladder's end, stopped it short of the tolerance
+
+    @property
+    def converged(self) -> bool:
+        change = self.levels[-1].change_N
+        return change is not None and change < self.tolerance_N
+
+    @property
+    def n(self) -> int:
+        return self.levels[-1].n
+
+    @property
+    def rtol(self) -> float:
+        return self.levels[-1].rtol
+
+    def record(self) -> dict:
+        """What the reference is, as plain data (a result attribute, the CLI's JSON)."""
+        return {
+            "n": self.n,
+            "rtol": self.rtol,
+            "converged": self.converged,
+            "tolerance_N": self.tolerance_N,
+            "change_N": self.levels[-1].change_N,
+            "stopped_by_budget_s": self.budget_s,
+            "levels": [dataclasses.asdict(lv) for lv in self.levels],
+        }
+
+    def describe(self) -> str:
+        """One line: which n and rtol it reached, and how far its last refinement moved the tensions."""
+        return converged_description(self.record())
+
+
+def converged_description(record: dict) -> str:
+    """:meth:`ConvergedReference.describe` of its :meth:`~ConvergedReference.record` (a result attribute)."""
+    levels, tol = record["levels"], record["tolerance_N"]
+    last = levels[-1]
+    head = f"enriched n = {last['n']}, rtol {last['rtol']:g}"
+    if len(levels) == 1:
+        return f"{head} (one level run: not measured against another)"
+    below = levels[-2]
+    moved = f"moved the tensions {last['change_N']:.3g} N from n = {below['n']}, rtol {below['rtol']:g}"
+    if record["converged"]:
+        return f"{head}: converged, its last refinement {moved} (tolerance {tol:g} N)"
+    if record.get("stopped_by_budget_s"):
+        why = f"the next level would pass the budget of {record['stopped_by_budget_s']:g} s"
+    else:
+        why = (
+            "generate n = " + (", ".join(str(n) for n, _ in LADDER if n > last["n"]) or "beyond 32") + " to go further"
+        )
+    return f"{head}: NOT converged to {tol:g} N, its last refinement {moved}; {why}"
+
+
+def reference_scenario(sc: Scenario, n: int, rtol: float) -> Scenario:
+    """``sc`` on the enriched basis at ``n``, the full model, at ``rtol`` (the integrator "auto" picks)."""
+    changes = {"basis": "enriched", "n": n, "reduction": "none", "rtol": rtol, "atol": rtol * ATOL_PER_RTOL}
+    if sc.solver.method == "ode":
+        changes["integrator"] = "auto"
+    return sc.replace(**changes)
+
+
+def ladder(sc: Scenario) -> list[Level]:
+    """The ladder's levels whose model is generated for ``sc``'s rig and constraints; ScenarioError (before any
+    run) when fewer than two are, for then nothing can be measured."""
+    m = sc.model
+    levels = [Level(n, r) for n, r in LADDER if model_digest(n, "enriched", m.constraint, m.sheaves)]
+    if len(levels) < 2:
+        raise ScenarioError(
+            f"model.sheaves = {list(m.sheaves)}, constraint = {m.constraint!r}: the converged reference refines the "
+            f"enriched basis over n = {', '.join(str(n) for n, _ in LADDER)}, and fewer than two of these models "
+            "are generated; generate them (python -m cableswing.modeling.generate --basis enriched "
+            f"--constraint {m.constraint} --n 4,8,12 --sheaves {','.join(map(str, m.sheaves))} --out DIR) and "
+            "list DIR in CABLESWING_MODEL_PATH"
+        )
+    return levels
+
+
+def reference_key(sc: Scenario, tolerance_N: float, budget_s: float = None) -> str:
+    """A hash of what a reference of ``sc`` depends on: its physics and output grid, the ladder, the tolerance
+    and the generated models' digests; not its own basis, n, reduction, tolerances or outputs."""
+    raw = sc.to_dict()
+    model = {k: v for k, v in raw["model"].items() if k not in ("basis", "n", "reduction", "breaking_load")}
+    solver = {k: raw["solver"][k] for k in ("method", "dt", "start") if k in raw["solver"]}
+    m = sc.model
+    digests = [model_digest(lv.n, "enriched", m.constraint, m.sheaves) for lv in ladder(sc)]
+    key = {
+        "format": REFERENCE_FORMAT,
+        "t_end": raw["t_end"],
+        "model": model,
+        "actuators": raw["actuators"],
+        "solver": solver,
+        "ladder": LADDER,
+        "tolerance_N": tolerance_N,
+        "budget_s": BUDGET_S if budget_s is None else budget_s,
+        "models": digests,
+    }
+    return hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:20]
+
+
+def converged_reference(
+    sc: Scenario,
+    tolerance_N: float = TOLERANCE_N,
+    say: Callable[[str], None] | None = None,
+    cache: bool = True,
+    budget_s: float = BUDGET_S,
+) -> ConvergedReference:
+    """Refine ``sc`` up :func:`ladder` until its tensions move less than ``tolerance_N`` [N], or until the next
+    level would take the wall time past ``budget_s`` [s]; ``say`` is told each level as it ends. A reference
+    measured before (same key) is read back instead (``cache=False``: always run)."""
+    for key, value in (("tolerance", tolerance_N), ("budget", budget_s)):
+        if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
+            unit = "a tension difference in N" if key == "tolerance" else "a wall time in s"
+            raise ScenarioError(f"{key} = {value!r}: expected {unit}, > 0")
+    levels = ladder(sc)
+    name = reference_name(sc, tolerance_N, budget_s)
+    path = settings.reference_dir() / name
+    for found in (path, SHIPPED / name):
+        if cache and found.exists():
+            return _read(found, sc, tolerance_N)
+    ref = _climb(sc, levels, tolerance_N, budget_s, say)
+    ref.ds.attrs["converged_reference"] = json.dumps(ref.record())
+    if cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_netcdf(ref.ds, path)
+    return ref
+
+
+def reference_name(sc: Scenario, tolerance_N: float = TOLERANCE_N, budget_s: float = BUDGET_S) -> str:
+    """The file name a reference of ``sc`` is kept under: the case's name and :func:`reference_key`."""
+    return f"{sc.name}-{reference_key(sc, tolerance_N, budget_s)}.nc"
+
+
+def ship_reference(ref: ConvergedReference, sc: Scenario, folder: Path, budget_s: float = BUDGET_S) -> Path:
+    """Write ``ref`` (of ``sc``) compressed into ``folder`` under its key: what ``make references`` does."""
+    return write_netcdf(ref.ds, Path(folder) / reference_name(sc, ref.tolerance_N, budget_s), compress=True)
+
+
+def _climb(sc, levels, tolerance_N, budget_s, say) -> ConvergedReference:
+    done: list[Level] = []
+    below, start = None, time.perf_counter()
+    for k, lv in enumerate(levels):
+        s = reference_scenario(sc, lv.n, lv.rtol)
+        t0 = time.perf_counter()
+        ds = simulate(s)
+        wall = time.perf_counter() - t0
+        change = None if below is None else float(np.abs(ds.tension.values - below).max())
+        done.append(Level(lv.n, lv.rtol, change, wall))
+        if say:
+            say(
+                f"converged reference: n = {lv.n}, rtol {lv.rtol:g}, {wall:.1f} s"
+                + (f": moved {change:.3g} N" if change else "")
+            )
+        if change is not None and change < tolerance_N:
+            break
+        nxt = levels[k + 1] if k + 1 < len(levels) else None
+        if nxt and time.perf_counter() - start + wall * COST_GROWTH ** np.log2(nxt.n / lv.n) > budget_s:
+            if say:
+                say(f"converged reference: stopped at n = {lv.n}: n = {nxt.n} would pass the budget, {budget_s:g} s")
+            return ConvergedReference(ds, s, tuple(done), tolerance_N, budget_s=budget_s)
+        below = ds.tension.values
+    return ConvergedReference(ds, s, tuple(done), tolerance_N)
+
+
+def _read(path, sc: Scenario, tolerance_N: float) -> ConvergedReference:
+    ds = xr.load_dataset(path, engine="h5netcdf")
+    record = json.loads(ds.attrs["converged_reference"])
+    levels = tuple(Level(**lv) for lv in record["levels"])
+    s = reference_scenario(sc, levels[-1].n, levels[-1].rtol)
+    return ConvergedReference(ds, s, levels, tolerance_N, True, record.get("stopped_by_budget_s"))
 
 
 def tension_difference(ds, ref) -> dict:

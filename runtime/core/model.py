@@ -216,13 +216,27 @@ def load_model_dir(path: Path) -> Model:
     return Model(path, manifest, functions)
 
 
+def model_digest(n: int, basis: str, constraint: str, sheaves) -> str | None:
+    """The SHA-256 of this model's manifest (which holds every file's) where :func:`model_dirs` first has it,
+    None when it is not generated; nothing is loaded or checked: what keys a result computed with it."""
+    name = model_name(n, basis, constraint, tuple(int(s) for s in sheaves))
+    for folder in model_dirs():
+        if (folder / name / MANIFEST).exists():
+            return (folder / name / MANIFEST_DIGEST).read_text().split()[0]
+    return None
+
+
+def model_available(n: int, basis: str, constraint: str, sheaves) -> bool:
+    """Whether this model is generated in one of :func:`model_dirs` (nothing is loaded)."""
+    return model_digest(n, basis, constraint, sheaves) is not None
+
+
 def require_models(specs) -> None:
     """Refuse, before any work, a list of (n, basis, constraint, sheaves) of which some are not generated;
     the message gives the command that generates all of them."""
     missing = []
     for n, basis, constraint, sheaves in specs:
-        name = model_name(n, basis, constraint, tuple(sheaves))
-        if not any((folder / name / MANIFEST).exists() for folder in model_dirs()):
+        if not model_available(n, basis, constraint, sheaves):
             missing.append((n, basis, constraint, tuple(sheaves)))
     if missing:
         names = ", ".join(model_name(*m) for m in missing)

@@ -18,9 +18,11 @@ import xarray as xr
 from .atomic import atomic_path
 
 
-def write_netcdf(ds: xr.Dataset, path: Path) -> Path:
-    """Write ``ds`` to ``path``; a reader never sees half a file, a failure leaves the old one."""
+def write_netcdf(ds: xr.Dataset, path: Path, compress: bool = False) -> Path:
+    """Write ``ds`` to ``path``; a reader never sees half a file, a failure leaves the old one. ``compress``:
+    zlib on every variable (a shipped reference: 3.5 to 1.4 MB for paper-swing at n = 8)."""
     path = Path(path)
+    encoding = {v: {"zlib": True, "complevel": 6} for v in ds.data_vars} if compress else None
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="h5netcdf")
+        ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
     return path

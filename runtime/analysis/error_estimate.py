@@ -1,0 +1,120 @@
+"""An estimate of a result's error against the converged tensions, from one refined companion run.
+
+The companion is the same scenario on a model that is better in every respect the run's may lack: the
+enriched basis (which holds the cables' static shape at any n), the full model (no condensation), at
+least twice the modes, and a tenfold tighter rtol and atol. The estimate is max |T - T_companion| over
+time and cables: the run's own error less the companion's, so within a factor of 2 of the true error
+whenever the companion is at least three times closer to the converged tensions than the run. Measured
+against a tight run of the converged model (benchmarks/error_estimate_table.py), the estimate is 0.58 to
+1.0 times the true error on the paper's rig and on two long-rope rigs, for paper n = 10, the default
+model, the condensed model and the enriched basis from n = 1 to 12, damped and undamped. Where it falls
+short it is low, not high: on a rope whose tensions converge slowly in n, doubling n gains less than the
+factor of three.
+
+Examples
+--------
+>>> from cableswing.config.cases import load_case
+>>> sc = load_case("paper-swing")
+>>> companion_scenario(sc).model_description()["model"], companion_scenario(sc).solver.rtol
+('m4s3-enriched-n10-linear', 1e-07)
+>>> companion_scenario(sc.replace(basis="enriched", n=1, reduction="condensed")).model.n
+2
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..config.scenario import Scenario
+from ..core.model import model_available
+
+#: the companion's tolerances against the run's: tenfold tighter, so that the integration error the run
+#: makes is in the estimate and the companion's own is a tenth of it
+TIGHTER = 10.0
+#: rtol and atol are not tightened below these (RADAU5's bound on rtol is 10 machine epsilons; the
+#: companion of a run at rtol 1e-13 gains nothing from more)
+RTOL_FLOOR, ATOL_FLOOR = 1e-12, 1e-15
+#: the enriched n a companion may use, smallest first: every n the model stage writes by default
+COMPANION_NS = (*range(1, 13), 16, 24, 32)
+
+
+def companion_n(sc: Scenario) -> int | None:
+    """The companion's enriched n: the smallest generated n of at least twice the run's (enriched basis and full
+    model), or of the run's own n (paper basis: the enriched basis alone gains far more than doubling n) and
+    at least 2; failing that, the largest generated n above the run's. None when no generated n is finer."""
+    m = sc.model
+    if m.reduction == "condensed" or m.basis == "enriched":
+        want = max(2, 2 * m.n)
+    else:
+        want = max(2, m.n)
+    finer = [n for n in COMPANION_NS if model_available(n, "enriched", m.constraint, m.sheaves)]
+    finer = [n for n in finer if n > m.n or m.basis != "enriched" or m.reduction == "condensed"]
+    above = [n for n in finer if n >= want]
+    if above:
+        return above[0]
+    return finer[-1] if finer else None
+
+
+def companion_scenario(sc: Scenario) -> Scenario:
+    """The refined companion of ``sc`` (module docstring): the same n when no finer model is generated, so that
+    its estimate covers the integration alone (:func:`error_estimate` says so)."""
+    n = companion_n(sc)
+    s = sc.solver
+    changes = {
+        "basis": "enriched",
+        "reduction": "none",
+        "n": n if n is not None else sc.model.n,
+        "rtol": max(s.rtol / TIGHTER, RTOL_FLOOR),
+        "atol": max(s.atol / TIGHTER, ATOL_FLOOR),
+    }
+    return sc.replace(**changes)
+
+
+def error_estimate(sc: Scenario, ds, companion: Scenario, companion_ds) -> dict:
+    """The estimate of ``ds`` (a run of ``sc``) from its companion's result: ``error_estimate_N`` and where it
+    occurs, what the companion was, what it covers, and what would reduce the error."""
+    d = np.abs(ds.tension.values - companion_ds.tension.values)
+    k, i = np.unravel_index(d.argmax(), d.shape)
+    covers_model = companion.model.n > sc.model.n or (sc.model.basis, sc.model.reduction) != ("enriched", "none")
+    return {
+        "error_estimate_N": float(d[k, i]),
+        "time_s": float(ds.time.values[k]),
+        "cable": int(ds.cable.values[i]),
+        "companion": {**companion.model_description(), "solve_wall_s": float(companion_ds.attrs["solve_wall_s"])},
+        "covers": "model and integration" if covers_model else "integration only: no finer model is generated",
+        "remedies": remedies(sc, companion),
+    }
+
+
+def remedies(sc: Scenario, companion: Scenario) -> list[str]:
+    """What would bring a run of ``sc`` closer to the converged tensions, cheapest first."""
+    m, out = sc.model, []
+    if m.reduction == "condensed":
+        out.append("the full model (--set reduction=none)")
+    if m.basis != "enriched":
+        out.append("the enriched basis (--set basis=enriched), which holds the cables' static shape at any n")
+    if companion.model.n > m.n:
+        out.append(f"a larger n (--set n={companion.model.n}, the companion's)")
+    out.append(f"a tighter rtol (--set rtol={companion.solver.rtol:g})")
+    return out
+
+
+def estimate_warning(estimate: dict, threshold_N: float) -> str | None:
+    """The warning of an estimate above ``threshold_N`` (``output.warn_error_N``), else None."""
+    est = estimate["error_estimate_N"]
+    if not est > threshold_N:
+        return None
+    return (
+        f"the tensions' estimated error is {est:.4g} N (cable {estimate['cable']}, t = {estimate['time_s']:.4g} s), "
+        f"more than output.warn_error_N = {threshold_N:.4g} N; to reduce it use " + ", or ".join(estimate["remedies"])
+    )
+
+
+def estimate_text(estimate: dict) -> str:
+    """The estimate on one line, as the CLI prints it."""
+    c = estimate["companion"]
+    return (
+        f"estimated error {estimate['error_estimate_N']:.4g} N (max |T - T_companion|, cable {estimate['cable']} at "
+        f"t = {estimate['time_s']:.4g} s; companion {c['model']} at rtol {c['rtol']:g}, {c['solve_wall_s']:.2f} s "
+        f"integration; covers {estimate['covers']})"
+    )
