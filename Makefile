@@ -27,10 +27,11 @@ model: $(STAMP)
 	$(PY) -m cableswing.modeling.generate $(ARGS)
 
 ## measure the converged references the package ships (the demo's; minutes): runtime/references/, keyed by a hash
-## of the physics and the models, so a stale one is never read (tests/test_shipped_references.py checks they are current)
+## of the physics and the models, so a stale one is never read (tests/test_shipped_references.py checks they are current);
+## a budget of 900 s, three times a run's default, so that a loaded machine still reaches n = 8
 references: $(RUNTIME_STAMP)
 	rm -f runtime/references/*.nc
-	$(VENV)/bin/cableswing reference --case paper-swing --rerun --into runtime/references
+	$(VENV)/bin/cableswing reference --case paper-swing --rerun --budget 900 --into runtime/references
 
 ## ruff (lint and format) and the tests
 test: $(STAMP)

@@ -399,7 +399,7 @@ def cmd_reference(args) -> int:
     say = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
     ref = converged_reference(sc, args.tolerance, say, cache=not args.rerun, budget_s=args.budget)
     if args.into:
-        print(f"wrote {ship_reference(ref, sc, args.into, args.budget)}", file=sys.stderr)
+        print(f"wrote {ship_reference(ref, sc, args.into)}", file=sys.stderr)
     print(json.dumps(ref.record(), indent=1) if args.json else f"converged model: {ref.describe()}")
     return 0
 
@@ -503,7 +503,8 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--estimate-error",
         action="store_true",
-        help="also run a refined companion (enriched, 2n, rtol / 10): error_estimate_N in the summary and result.nc",
+        help="also run a refined companion (enriched, full, 2n or n / 2 from the paper basis, rtol / 10): "
+        "error_estimate_N in the summary and result.nc",
     )
     s.set_defaults(func=cmd_simulate)
     s = sub.add_parser("statics", help="static equilibrium: tension and end displacement per cable")

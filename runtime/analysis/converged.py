@@ -10,7 +10,7 @@ converged at all: a ladder that runs out of generated models before the toleranc
 not converged, never passed off as converged.
 
 A measured reference is kept in :func:`cableswing.settings.reference_dir`, keyed by a hash of the
-scenario's physics, the ladder, the tolerance, the budget and the digests of the models it ran, so the same
+scenario's physics, the ladder, the tolerance and the digests of the models it ran, so the same
 comparison runs nothing the second time; the package ships the demo's (:data:`SHIPPED`, written by
 ``make references``), which are found under the same key and so are never used for other physics or models.
 
@@ -54,12 +54,16 @@ TOLERANCE_N = 1.0
 #: n = 32 (684 s to derive) is used where `--n 32 --out DIR` put it on CABLESWING_MODEL_PATH.
 LADDER = ((4, 1e-8), (8, 1e-9), (12, 1e-10), (16, 1e-10), (24, 1e-10), (32, 1e-10))
 ATOL_PER_RTOL = 1e-3
-#: s: the ladder does not start a level that would take its wall time past this. Undamped, the cables' ringing
-#: keeps the pointwise tensions moving (paper-swing: 4.4 to 4.7 N between any two of n = 1, 2, 3, 4, 6 and 8),
-#: and each level costs more: 33 s at n = 4, 113 s at n = 8, over 10 min at n = 12 (rtol 1e-9, 2 loaded cores)
-BUDGET_S = 900.0
-#: a level's wall time per doubling of n, to predict the next (measured 1.5 to 3.5 on the three shipped rigs)
-COST_GROWTH = 3.0
+#: s: the ladder does not start a level that it predicts would take its wall time past this. Undamped, the
+#: cables' ringing keeps the pointwise tensions moving (paper-swing: 4.3 to 4.6 N between n = 12 and any of
+#: n = 1, 2, 3, 4, 6 and 8), and each level costs more: on CVODES at rtol 1e-9, 33 s at n = 4, 113 s at n = 8
+#: and 1029 s at n = 12 (2 shared cores), so undamped the default stops at n = 8 on a quiet machine; damped,
+#: the three shipped rigs climb to n = 24 within it. `make references` gives the demo's 900 s.
+BUDGET_S = 300.0
+#: a level's wall time per doubling of n (with rtol tightened as the ladder does), to predict the next: measured
+#: 1.5 to 3.5 damped on the three shipped rigs and up to 9 undamped (paper-swing, n = 8 to 12), so a level is
+#: started only when it is likely to end in the budget
+COST_GROWTH = 6.0
 POSE = ("x", "y", "z", "alpha", "beta", "gamma")
 #: the references shipped with the package (`make references` measures them): the demo's, which takes minutes
 SHIPPED = Path(__file__).resolve().parents[1] / "references"
@@ -162,7 +166,7 @@ def ladder(sc: Scenario) -> list[Level]:
     return levels
 
 
-def reference_key(sc: Scenario, tolerance_N: float, budget_s: float = None) -> str:
+def reference_key(sc: Scenario, tolerance_N: float) -> str:
     """A hash of what a reference of ``sc`` depends on: its physics and output grid, the ladder, the tolerance
     and the generated models' digests; not its own basis, n, reduction, tolerances or outputs."""
     raw = sc.to_dict()
@@ -178,7 +182,6 @@ def reference_key(sc: Scenario, tolerance_N: float, budget_s: float = None) -> s
         "solver": solver,
         "ladder": LADDER,
         "tolerance_N": tolerance_N,
-        "budget_s": BUDGET_S if budget_s is None else budget_s,
         "models": digests,
     }
     return hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:20]
@@ -199,7 +202,7 @@ def converged_reference(
             unit = "a tension difference in N" if key == "tolerance" else "a wall time in s"
             raise ScenarioError(f"{key} = {value!r}: expected {unit}, > 0")
     levels = ladder(sc)
-    name = reference_name(sc, tolerance_N, budget_s)
+    name = reference_name(sc, tolerance_N)
     path = settings.reference_dir() / name
     for found in (path, SHIPPED / name):
         if cache and found.exists():
@@ -212,14 +215,15 @@ def converged_reference(
     return ref
 
 
-def reference_name(sc: Scenario, tolerance_N: float = TOLERANCE_N, budget_s: float = BUDGET_S) -> str:
-    """The file name a reference of ``sc`` is kept under: the case's name and :func:`reference_key`."""
-    return f"{sc.name}-{reference_key(sc, tolerance_N, budget_s)}.nc"
+def reference_name(sc: Scenario, tolerance_N: float = TOLERANCE_N) -> str:
+    """The file name a reference of ``sc`` is kept under: the case's name and :func:`reference_key`. The budget
+    is not in it: a reference measured with more time is as good for a run that allows less."""
+    return f"{sc.name}-{reference_key(sc, tolerance_N)}.nc"
 
 
-def ship_reference(ref: ConvergedReference, sc: Scenario, folder: Path, budget_s: float = BUDGET_S) -> Path:
+def ship_reference(ref: ConvergedReference, sc: Scenario, folder: Path) -> Path:
     """Write ``ref`` (of ``sc``) compressed into ``folder`` under its key: what ``make references`` does."""
-    return write_netcdf(ref.ds, Path(folder) / reference_name(sc, ref.tolerance_N, budget_s), compress=True)
+    return write_netcdf(ref.ds, Path(folder) / reference_name(sc, ref.tolerance_N), compress=True)
 
 
 def _climb(sc, levels, tolerance_N, budget_s, say) -> ConvergedReference:

@@ -1,8 +1,9 @@
 """An estimate of a result's error against the converged tensions, from one refined companion run.
 
 The companion is the same scenario on a model that is better in every respect the run's may lack: the
-enriched basis (which holds the cables' static shape at any n), the full model (no condensation), at
-least twice the modes, and a tenfold tighter rtol and atol. The estimate is max |T - T_companion| over
+enriched basis (which holds the cables' static shape at any n), the full model (no condensation), twice
+the modes of an enriched run (half those of a paper-basis run, which the enriched basis alone betters by
+orders of magnitude), and a tenfold tighter rtol and atol. The estimate is max |T - T_companion| over
 time and cables: the run's own error less the companion's, so within a factor of 2 of the true error
 whenever the companion is at least three times closer to the converged tensions than the run. Measured
 against a tight run of the converged model (benchmarks/error_estimate_table.py), the estimate is 0.58 to
@@ -16,7 +17,7 @@ Examples
 >>> from cableswing.config.cases import load_case
 >>> sc = load_case("paper-swing")
 >>> companion_scenario(sc).model_description()["model"], companion_scenario(sc).solver.rtol
-('m4s3-enriched-n10-linear', 1e-07)
+('m4s3-enriched-n5-linear', 1e-07)
 >>> companion_scenario(sc.replace(basis="enriched", n=1, reduction="condensed")).model.n
 2
 """
@@ -40,13 +41,14 @@ COMPANION_NS = (*range(1, 13), 16, 24, 32)
 
 def companion_n(sc: Scenario) -> int | None:
     """The companion's enriched n: the smallest generated n of at least twice the run's (enriched basis and full
-    model), or of the run's own n (paper basis: the enriched basis alone gains far more than doubling n) and
-    at least 2; failing that, the largest generated n above the run's. None when no generated n is finer."""
+    model), or of half the run's (paper basis: the enriched basis alone gains far more than doubling n, and
+    every cable mode more costs steps where the cables ring undamped) and at least 2; failing that, the largest
+    generated n above the run's. None when no generated n is finer."""
     m = sc.model
     if m.reduction == "condensed" or m.basis == "enriched":
         want = max(2, 2 * m.n)
     else:
-        want = max(2, m.n)
+        want = max(2, m.n // 2)
     finer = [n for n in COMPANION_NS if model_available(n, "enriched", m.constraint, m.sheaves)]
     finer = [n for n in finer if n > m.n or m.basis != "enriched" or m.reduction == "condensed"]
     above = [n for n in finer if n >= want]
