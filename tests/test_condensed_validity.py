@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from cableswing import Simulation, load_case
-from cableswing.analysis.condensed_validity import excitation_bandwidth
+from cableswing.analysis.condensed_validity import excitation_bandwidth, validity_text
 from cableswing.config.checks import ScenarioError
 
 SHORT = {"basis": "enriched", "n": 1, "t_end": 2.0}  # across the paper profile's break at 1 s
@@ -100,3 +100,15 @@ def test_excitation_bandwidth_of_a_sine_and_of_rest():
     f = excitation_bandwidth(t, np.cos(2 * np.pi * 1.5 * t)[:, None])
     assert abs(f - 1.5) < 3 / 20  # within three bins of 1 / 20 s
     assert excitation_bandwidth(t, np.zeros((len(t), 2))) == 0.0
+
+
+def test_a_model_without_cable_modes_has_nothing_to_leave_out():
+    """The paper basis at n = 1: the constraints take each cable's one mode, so the full model has no cable mode
+    and the estimate is 0; the full model itself agrees (its cables' inertia rides with the platform)."""
+    sc = load_case("paper-swing").replace(n=1, t_end=2.0, reduction="condensed")
+    s = Simulation(sc).run().summary()
+    v = s["condensed_validity"]
+    assert v["first_cable_mode_hz"] is None and v["separation"] is None and v["error_estimate_N"] == 0.0
+    assert "no cable mode" in validity_text(v) and not [w for w in s["warnings"] if "condensed" in w]
+    check = Simulation(sc).condensation_check()
+    assert check["tension"]["max_N"] < check["threshold_N"]

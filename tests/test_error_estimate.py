@@ -24,7 +24,7 @@ def short(**changes):
 def test_the_companion_is_finer_in_every_respect():
     sc = load_case("paper-swing")  # paper basis, n = 10
     c = companion_scenario(sc)
-    assert (c.model.basis, c.model.n, c.model.reduction) == ("enriched", 5, "none")
+    assert (c.model.basis, c.model.n, c.model.reduction) == ("enriched", 2, "none")
     assert c.solver.rtol == pytest.approx(sc.solver.rtol / 10) and c.solver.atol == pytest.approx(sc.solver.atol / 10)
     c = companion_scenario(sc.replace(basis="enriched", n=3))
     assert (c.model.basis, c.model.n) == ("enriched", 6)

@@ -93,9 +93,11 @@ def condensed_validity(modes: ModalResult, f_x: float, v0, tension, static_tensi
     """
     cable = [f for f, lab in zip(modes.frequencies_hz, modes.labels) if lab.startswith("cable")]
     platform = [f for f, lab in zip(modes.frequencies_hz, modes.labels) if not lab.startswith("cable")]
-    f_c, f_p = float(min(cable)), float(max(platform))
+    # no cable mode (the paper basis at n = 1, whose one mode per cable the constraints take): the full model has
+    # no cable dynamics for the condensation to leave out
+    f_c, f_p = (float(min(cable)) if cable else None), float(max(platform))
     dynamic = np.abs(np.asarray(tension) - np.asarray(static_tension)).max(0)
-    quasi_static = dynamic * (max(f_p, f_x) / f_c) ** 2
+    quasi_static = dynamic * (max(f_p, f_x) / f_c) ** 2 if f_c else 0.0 * dynamic
     jump = np.abs(np.asarray(v0, float)) if start == "impulsive" else np.zeros_like(dynamic)
     wave = 2.0 * np.asarray(impedance) * jump
     estimate = quasi_static + wave
@@ -105,7 +107,7 @@ def condensed_validity(modes: ModalResult, f_x: float, v0, tension, static_tensi
         "first_cable_mode_hz": f_c,
         "highest_platform_mode_hz": f_p,
         "excitation_frequency_hz": float(f_x),
-        "separation": f_c / max(f_p, f_x),
+        "separation": f_c / max(f_p, f_x) if f_c else None,
         "dynamic_tension_N": float(dynamic.max()),
         "quasi_static_part_N": float(quasi_static.max()),
         "start_wave_part_N": float(wave.max()),
@@ -115,6 +117,10 @@ def condensed_validity(modes: ModalResult, f_x: float, v0, tension, static_tensi
 def validity_text(validity: dict) -> str:
     """The estimate and the separation it comes from, in a line."""
     v = validity
+    if v["first_cable_mode_hz"] is None:
+        return (
+            f"estimated {v['error_estimate_N']:.4g} N off the full model, which has no cable mode at this basis and n"
+        )
     return (
         f"estimated {v['error_estimate_N']:.4g} N off the full model; first cable mode {v['first_cable_mode_hz']:.4g} "
         f"Hz, {v['separation']:.3g} times the highest of the platform's modes and the excitation"
@@ -127,14 +133,15 @@ def validity_warning(validity: dict, threshold_N: float) -> str | None:
     if not est > threshold_N:
         return None
     f_ref = max(validity["highest_platform_mode_hz"], validity["excitation_frequency_hz"])
-    cause = (
-        f"the first cable mode ({validity['first_cable_mode_hz']:.4g} Hz) is only {validity['separation']:.3g} "
-        f"times the platform's highest mode or the excitation's ({f_ref:.4g} Hz)"
-    )
     if validity["start_wave_part_N"] > validity["quasi_static_part_N"]:
         cause = (
             f"the impulsive start's tension wave ({validity['start_wave_part_N']:.4g} N), which the condensed "
             "model leaves out"
+        )
+    else:
+        cause = (
+            f"the first cable mode ({validity['first_cable_mode_hz']:.4g} Hz) is only {validity['separation']:.3g} "
+            f"times the platform's highest mode or the excitation's ({f_ref:.4g} Hz)"
         )
     return (
         f"the condensed model's tension is estimated {est:.4g} N off the full model's (cable {validity['cable']}), "

@@ -2,22 +2,21 @@
 
 The companion is the same scenario on a model that is better in every respect the run's may lack: the
 enriched basis (which holds the cables' static shape at any n), the full model (no condensation), twice
-the modes of an enriched run (half those of a paper-basis run, which the enriched basis alone betters by
-orders of magnitude), and a tenfold tighter rtol and atol. The estimate is max |T - T_companion| over
+the modes of an enriched run (2 for a paper-basis run, which the enriched basis betters by orders of
+magnitude at any n), and a tenfold tighter rtol and atol. The estimate is max |T - T_companion| over
 time and cables: the run's own error less the companion's, so within a factor of 2 of the true error
 whenever the companion is at least three times closer to the converged tensions than the run. Measured
-against a tight run of the converged model (benchmarks/error_estimate_table.py), the estimate is 0.58 to
-1.0 times the true error on the paper's rig and on two long-rope rigs, for paper n = 10, the default
-model, the condensed model and the enriched basis from n = 1 to 12, damped and undamped. Where it falls
-short it is low, not high: on a rope whose tensions converge slowly in n, doubling n gains less than the
-factor of three.
+against the measured converged reference (analysis/converged.py; benchmarks/error_estimate_table.json, the
+table of docs/model.md section 12), it is 0.42 to 1.02 times the true error on the paper's rig and on two
+long-rope rigs, for paper n = 10, the default model, the condensed model and enriched n = 4, damped and
+undamped; low, not high, where doubling n gains less than a factor of three (n = 4 on the long ropes).
 
 Examples
 --------
 >>> from cableswing.config.cases import load_case
 >>> sc = load_case("paper-swing")
 >>> companion_scenario(sc).model_description()["model"], companion_scenario(sc).solver.rtol
-('m4s3-enriched-n5-linear', 1e-07)
+('m4s3-enriched-n2-linear', 1e-07)
 >>> companion_scenario(sc.replace(basis="enriched", n=1, reduction="condensed")).model.n
 2
 """
@@ -41,14 +40,12 @@ COMPANION_NS = (*range(1, 13), 16, 24, 32)
 
 def companion_n(sc: Scenario) -> int | None:
     """The companion's enriched n: the smallest generated n of at least twice the run's (enriched basis and full
-    model), or of half the run's (paper basis: the enriched basis alone gains far more than doubling n, and
-    every cable mode more costs steps where the cables ring undamped) and at least 2; failing that, the largest
-    generated n above the run's. None when no generated n is finer."""
+    model; 2 at least), or 2 for a paper-basis run, whose error the enriched basis at n = 2 betters by orders of
+    magnitude on every shipped rig (paper n = 10: 2.5 to 4 kN; enriched n = 2: 0.5 to 60 N) at a fraction of
+    the cost where the cables ring undamped (the companion at n = 5 cost 8 times paper-swing's paper n = 10
+    run); failing that, the largest generated n above the run's. None when no generated n is finer."""
     m = sc.model
-    if m.reduction == "condensed" or m.basis == "enriched":
-        want = max(2, 2 * m.n)
-    else:
-        want = max(2, m.n // 2)
+    want = max(2, 2 * m.n) if m.reduction == "condensed" or m.basis == "enriched" else 2
     finer = [n for n in COMPANION_NS if model_available(n, "enriched", m.constraint, m.sheaves)]
     finer = [n for n in finer if n > m.n or m.basis != "enriched" or m.reduction == "condensed"]
     above = [n for n in finer if n >= want]
