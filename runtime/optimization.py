@@ -2,7 +2,7 @@
 
 :class:`Optimization` checks the goal against the scenario and the actuators'
 own limits before any model is built (:mod:`cableswing.analysis.actuator_chain`),
-builds the inner model (the condensed model, :mod:`cableswing.analysis.motion_plant`),
+builds the inner model (the condensed model, :mod:`cableswing.core.motion_plant`),
 finds the target's steady periodic swing, and solves the optimal control
 problem (:mod:`cableswing.analysis.motion_ocp`). The result writes the motion
 as ``spliced`` profiles (CSV of t, l, v, a per free actuator), ``optimized.toml``
@@ -18,18 +18,25 @@ import math
 import time
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
 from .analysis.actuator_chain import binding_limits, first_feasible_time, shortest_time, solve_chain
-from .analysis.motion_ocp import Problem, Solution, solve
-from .analysis.motion_plant import actuator_map, condensed_plant, periodic_orbit, rest_state, rest_statics
+from .analysis.dense_replay import POINTS, solve_within_limits
+from .analysis.motion_ocp import Problem, Solution
 from .analysis.shaper_tuning import tune_to_modes, untuned_actuators
 from .config.cases import as_scenario, load_scenario
 from .config.checks import ScenarioError
 from .config.goals import Goal, load_goal
 from .config.scenario import Scenario
 from .core.model import load_model
+from .core.motion_plant import (
+    actuator_map,
+    condensed_plant,
+    motion_function,
+    periodic_orbit,
+    rest_state,
+    rest_statics,
+)
 from .core.pipeline import simulate
 from .core.statics import StaticsError
 from .io.atomic import atomic_path
@@ -43,15 +50,9 @@ SEARCHED_STARTS = (1e-6, 1e3)
 MAX_START_GRID = 81
 #: IPOPT's default constraint tolerance (constr_viol_tol), on the tensions divided by the static one
 TENSION_SLACK = 1e-4
-STOP_NOTE = "; the start's swing is not replayed, so these tensions are not the stop's"
-
-
-def motion_function(profiles: list) -> ca.Function:
-    """t -> (l, v, a) per actuator of a list of profiles."""
-    t = ca.SX.sym("t")
-    l = ca.vertcat(*[ca.SX(p.position(t)) for p in profiles])
-    v = ca.jacobian(l, t)
-    return ca.Function("motion", [t], [l, v, ca.jacobian(v, t)])
+#: s: a stop's replay swings at least this long under its start motion before the stop (whole periods), so that
+#: a full model shows the steady swing it starts from
+PRE_SWING = 10.0
 
 
 def steady_period(profiles: list, where: str) -> float:
@@ -310,8 +311,8 @@ class Optimization:
                 for i, n in enumerate(self.names)
             ]
         )
-        sol = solve(pb, guess)
-        return OptimizationResult(self, sc, pb, sol, time.perf_counter() - wall0)
+        pb, sol, rounds = solve_within_limits(pb, guess, self.names, self.goal.solver["refinements"])
+        return OptimizationResult(self, sc, pb, sol, time.perf_counter() - wall0, rounds)
 
     @staticmethod
     def _orbit(sc, model, plant, profiles, period, s_at0) -> np.ndarray:
@@ -324,24 +325,41 @@ class Optimization:
 class OptimizationResult:
     """The optimum (``solution``), its problem, and the replays: :meth:`report`, :meth:`save`."""
 
-    def __init__(self, opt: Optimization, inner: Scenario, problem: Problem, solution: Solution, wall: float):
+    def __init__(self, opt, inner: Scenario, problem: Problem, solution: Solution, wall: float, rounds=()):
         self.optimization, self.inner, self.problem, self.solution, self.wall_s = opt, inner, problem, solution, wall
+        #: the solves of the refinement, the last one the optimum's (see Optimization._refined)
+        self.rounds = list(rounds)
+
+    @property
+    def t_pre(self) -> float:
+        """s: how long the replay swings under the start motion before the optimum's start-up (0: from rest)."""
+        period = self.optimization.start_period
+        return period * math.ceil(PRE_SWING / period - 1e-9) if period > 0 else 0.0
 
     def scenario_table(self, files: dict[str, str]) -> dict:
-        """The optimized scenario as a table; ``files`` maps each free actuator to its CSV (relative names)."""
+        """The optimized scenario as a table; ``files`` maps each free actuator to its CSV (relative names).
+
+        A stop goal's scenario starts on the start's steady swing (``solver.start = "periodic"``), swings
+        :attr:`t_pre` under it (each spliced profile's ``before``), then stops: t_end is the scenario's plus t_pre.
+        """
         opt = self.optimization
         raw = self.inner.to_dict()
         raw["name"] = f"{opt.scenario.name}-{opt.goal.name}"
         raw["description"] = f"the optimum of goal {opt.goal.name!r} on {opt.scenario.name}"
         raw["output"]["dir"] = f"results/{raw['name']}"
-        for name, tgt in zip(opt.names, opt.targets):
+        if self.t_pre > 0:
+            raw["t_end"] = opt.scenario.t_end + self.t_pre
+            raw["solver"].update(start="periodic", start_period=opt.start_period)
+        for name, tgt, start in zip(opt.names, opt.targets, opt.starts):
             cables = raw["actuators"][name]["cables"]
             if name in files:
+                before = {"before": start.config()} if start is not None and self.t_pre > 0 else {}
                 raw["actuators"][name] = {
                     "cables": cables,
                     "kind": "spliced",
                     "file": files[name],
                     "after": tgt.config(),
+                    **before,
                 }
             else:
                 raw["actuators"][name] = {"cables": cables, **tgt.config()}
@@ -357,7 +375,7 @@ class OptimizationResult:
             files[name] = f"motion_{name}.csv"
             with atomic_path(folder / files[name]) as tmp:
                 rows = ["t,l,v,a"] + [
-                    ",".join(repr(float(x)) for x in (t, *sol.s[k, i])) for k, t in enumerate(sol.times)
+                    ",".join(repr(float(x)) for x in (t + self.t_pre, *sol.s[k, i])) for k, t in enumerate(sol.times)
                 ]
                 tmp.write_text("\n".join(rows) + "\n")
         with atomic_path(folder / SCENARIO_FILE) as tmp:
@@ -369,9 +387,9 @@ class OptimizationResult:
         sol, pb, opt = self.solution, self.problem, self.optimization
         lim = opt.goal.limits
         t = replay.time.values
-        after = t >= sol.t_s
+        after = t >= sol.t_s + self.t_pre
         ten = replay.tension.values
-        node = np.array([np.interp(sol.times, t, ten[:, c]) for c in range(ten.shape[1])]).T
+        node = np.array([np.interp(sol.times + self.t_pre, t, ten[:, c]) for c in range(ten.shape[1])]).T
         return {
             "goal": opt.goal.name,
             "scenario": opt.scenario.name,
@@ -382,7 +400,12 @@ class OptimizationResult:
             "weights": pb.weights,
             "residual_energy_J": sol.residual_J,
             "start_gap_energy_J": pb.energy_scale(),
-            "solver": {"status": sol.status, "success": sol.success, "iterations": sol.iterations},
+            "solver": {
+                "status": sol.status,
+                "success": sol.success,
+                "iterations": sol.iterations,
+                "refinements": len(self.rounds) - 1,
+            },
             "ipopt_wall_s": sol.wall_s,
             "wall_s": self.wall_s,
             "margins": {
@@ -394,8 +417,15 @@ class OptimizationResult:
                 "tension_low_N": float(ten.min()) - lim.tension[0],
                 "tension_high_N": lim.tension[1] - float(ten.max()),
             },
+            "dense_replay": {
+                "note": f"the inner model by CVODES, {POINTS} samples per interval of the start-up [0, t_s]",
+                "worst_margin": self.rounds[-1]["worst_margin"] if self.rounds else None,
+                "rounds": self.rounds,
+            },
             "replay": {
-                "note": "from rest at l(0), as every run starts" + (STOP_NOTE if opt.goal.start else ""),
+                "note": replay.attrs["start"]
+                + (f"; {self.t_pre:g} s of the start's swing, then the stop" if self.t_pre else ""),
+                "t_pre": self.t_pre,
                 "t_end": float(t[-1]),
                 "tension_min_N": ten.min(0).tolist(),
                 "tension_max_N": ten.max(0).tolist(),

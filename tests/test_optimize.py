@@ -14,11 +14,12 @@ from scipy.linalg import expm
 
 import cableswing as cs
 from cableswing.analysis.actuator_chain import shortest_time, solve_chain
+from cableswing.analysis.dense_replay import ACCEPT, solve_within_limits
 from cableswing.analysis.motion_ocp import OptimizationError, Problem, interval_function, simulate_intervals, solve
-from cableswing.analysis.motion_plant import Plant
 from cableswing.config.checks import ProfileError, ScenarioError
 from cableswing.config.goals import Limits, goal_from_dict
 from cableswing.config.profiles import SplicedProfile
+from cableswing.core.motion_plant import Plant
 
 OMEGA, K = 2 * math.pi * 1.3, 1.0e4  # the single mode: 1.3 Hz, spring stiffness N/m (unit mass)
 
@@ -34,17 +35,26 @@ def single_mode() -> Plant:
     return Plant(ode, tension, tension, W, A, np.zeros(2), ("x", "x_dot"), 1)
 
 
-def exact_end_state(jerk: np.ndarray, T: float) -> np.ndarray:
-    """The oscillator's state at T under the piecewise-constant jerks, from rest: exact (matrix exponential)."""
+def exact_states(jerk: np.ndarray, T: float, samples: int = 1) -> np.ndarray:
+    """The oscillator's states (x, x_dot, l, v, a) under the piecewise-constant jerks from rest, ``samples``
+    per interval after t = 0: exact (matrix exponential)."""
     # state (x, x_dot, l, v, a), input the jerk: exact zero-order-hold discretisation
     Ac = np.zeros((6, 6))
     Ac[0, 1], Ac[1, 0], Ac[1, 2] = 1.0, -(OMEGA**2), OMEGA**2
     Ac[2, 3], Ac[3, 4], Ac[4, 5] = 1.0, 1.0, 1.0
-    Phi = expm(Ac * T / len(jerk))
-    z = np.zeros(6)
+    Phi = expm(Ac * T / len(jerk) / samples)
+    z, out = np.zeros(6), []
     for j in jerk:
-        z = Phi @ np.concatenate([z[:5], [j]])
-    return z[:5]
+        z[5] = j
+        for _ in range(samples):
+            z = Phi @ z
+            out.append(z[:5].copy())
+    return np.array(out)
+
+
+def exact_end_state(jerk: np.ndarray, T: float) -> np.ndarray:
+    """The oscillator's state at T under the piecewise-constant jerks, from rest: exact (matrix exponential)."""
+    return exact_states(jerk, T)[-1]
 
 
 def rest_to_rest(D=0.1, T=1.7, N=24, jerk=50.0) -> Problem:
@@ -76,6 +86,28 @@ def test_infeasible_tension_limits_report_ipopt_status():
     guess = solve_chain(pb.s_start[0], pb.s_join[0], pb.t_s, pb.intervals, pb.limits[0])[None, :]
     with pytest.raises(OptimizationError, match="status 'Infeasible_Problem_Detected'"):
         solve(pb, guess)
+
+
+def test_optimum_keeps_its_tension_band_between_the_nodes():
+    pb = rest_to_rest(N=8)
+    guess = solve_chain(pb.s_start[0], pb.s_join[0], pb.t_s, pb.intervals, pb.limits[0])[None, :]
+    free = solve(pb, guess)
+    # a band 20 % inside the unconstrained optimum's node tensions: active, so the peaks move between nodes
+    pb.tension = (1e3 - 0.8 * (1e3 - free.tension.min()), 1e3 + 0.8 * (free.tension.max() - 1e3))
+
+    def exact_tensions(sol):  # the closed-form motion, 50 samples per interval: nothing shared with CVODES
+        z = exact_states(sol.jerk[:, 0], sol.t_s, 50)
+        return 1e3 + K * (z[:, 2] - z[:, 0])
+
+    with pytest.raises(OptimizationError, match=r"limits.tension\[0\] on cable 1 broken by [0-9.]+ N at t = "):
+        solve_within_limits(pb, guess, ["A"], refinements=0)
+    at_nodes = solve(pb, guess)
+    assert exact_tensions(at_nodes).min() < pb.tension[0] - 1.0  # constrained at the nodes only: 7.9 N below
+    refined, sol, rounds = solve_within_limits(pb, guess, ["A"], refinements=3)
+    assert refined.dense and len(rounds) > 1
+    ten, slack = exact_tensions(sol), ACCEPT * 1e3  # the margin's scale: the static tension
+    assert pb.tension[0] - slack <= ten.min() and ten.max() <= pb.tension[1] + slack
+    assert rounds[-1]["worst_margin"]["margin"] >= -slack
 
 
 def start_goal(**changes) -> dict:

@@ -41,6 +41,7 @@ def test_defaults_are_the_papers():
         "atol": 1e-9,
         "dt": 0.01,
         "start": "impulsive",
+        "start_period": 0.0,
         "on_slack": "error",
         "max_steps": 100000,
         "max_step": 0.0,
@@ -119,7 +120,27 @@ def test_default_joints_other_m():
         ({"model": {"constraint": "exact"}}, ["solver.method = 'ode'", "dae"]),
         ({"model": {"cables": 3}}, ["actuators", "even"]),
         ({"solver": {"dt": 0.0}}, ["solver.dt = 0.0", "> 0"]),
-        ({"solver": {"start": "cold"}}, ["solver.start = 'cold'", "'impulsive', 'translate'"]),
+        ({"solver": {"start": "cold"}}, ["solver.start = 'cold'", "'impulsive', 'translate', 'periodic'"]),
+        ({"solver": {"start_period": 10.0}}, ["solver.start_period = 10.0 s with solver.start = 'impulsive'"]),
+        ({"solver": {"start": "periodic"}}, ["solver.start_period = 0.0 s", "0 < start_period <= t_end = 20 s"]),
+        ({"solver": {"start": "periodic", "start_period": -1.0}}, ["solver.start_period = -1.0", ">= 0"]),
+        (
+            {
+                "solver": {"start": "periodic", "start_period": 5.0},
+                "actuators": {
+                    "A": {"cables": [1, 2], "kind": "sine", "amplitude": 0.2, "frequency": 0.1},
+                    "B": {"cables": [3, 4], "kind": "constant"},
+                },
+            },
+            [
+                "solver.start_period = 5 s: the actuation is not periodic",
+                "cable 1's v is 0.125664 at t = 0 and -0.125664 at t = 5 s",
+            ],
+        ),
+        (
+            {"solver": {"start": "periodic", "start_period": 10.0}},
+            ["solver.start_period = 10 s: the actuation is not periodic", "cable 1's"],
+        ),
         ({"t_end": -1}, ["t_end = -1", "> 0"]),
         (
             {"actuators": {"A": {"cables": [1, 2], "kind": "paper", "amplitde": 1.0}}},

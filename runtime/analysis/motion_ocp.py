@@ -33,9 +33,14 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..core.motion_plant import Plant
 from ..errors import CableswingError
 from .actuator_chain import chain_step, node_states
-from .motion_plant import Plant
+
+#: IPOPT from a neighbouring optimum: a small barrier parameter, so that the start is not pushed off the
+#: bounds it already touches (measured on paper-swing-min-time: at IPOPT's default mu_init = 0.1 the re-solves
+#: took 72 and 64 iterations, more than the first solve's 41)
+WARM_OPTIONS = {"ipopt.mu_init": 1e-4, "ipopt.warm_start_init_point": "yes"}
 
 
 class OptimizationError(CableswingError, RuntimeError):
@@ -65,6 +70,11 @@ class Problem:
     hessian: str = "exact"
     expand: bool = False
     free_start: bool = False  # the free actuators start from rest anywhere in their stroke
+    #: the limits on l, v and the tensions also at every RK4 substep, not only at the nodes
+    dense: bool = False
+    #: how far each bound is tightened: "tension_low", "tension_high" (N, per cable), "stroke_low",
+    #: "stroke_high" (m), "velocity" (m/s), "residual" (J); see :mod:`cableswing.analysis.dense_replay`
+    backoff: dict = field(default_factory=dict)
 
     @property
     def free_time(self) -> bool:
@@ -91,10 +101,16 @@ class Solution:
     success: bool
     iterations: int
     wall_s: float
+    duals: np.ndarray | None = None  # IPOPT's constraint multipliers, for a warm start
 
 
-def interval_function(plant: Plant, n_act: int, substeps: int) -> ca.Function:
-    """(x, s (3 n_act: l, v, a per actuator), j (n_act), h) -> x after h."""
+def interval_function(plant: Plant, n_act: int, substeps: int, points: bool = False) -> ca.Function:
+    """(x, s (3 n_act: l, v, a per actuator), j (n_act), h) -> x after h.
+
+    ``points``: also the states (n_x, substeps - 1) and the actuators' l, v, a (n_act, substeps - 1) at the
+    ends of the substeps inside the interval, where the limits are constrained between the nodes (the last
+    end is the next node, constrained there already: a second copy of an active constraint is degenerate).
+    """
     x, s, j, h = ca.SX.sym("x", plant.n_x), ca.SX.sym("s", 3 * n_act), ca.SX.sym("j", n_act), ca.SX.sym("h")
     l, v, a = s[0::3], s[1::3], s[2::3]
 
@@ -102,7 +118,7 @@ def interval_function(plant: Plant, n_act: int, substeps: int) -> ca.Function:
         return l + v * tau + a * tau**2 / 2 + j * tau**3 / 6, v + a * tau + j * tau**2 / 2, a + j * tau
 
     dt = h / substeps
-    xk = x
+    xk, xs = x, []
     for k in range(substeps):
         t0 = k * dt
         k1 = plant.ode(xk, *motion(t0))
@@ -110,7 +126,14 @@ def interval_function(plant: Plant, n_act: int, substeps: int) -> ca.Function:
         k3 = plant.ode(xk + dt / 2 * k2, *motion(t0 + dt / 2))
         k4 = plant.ode(xk + dt * k3, *motion(t0 + dt))
         xk = xk + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return ca.Function("interval", [x, s, j, h], [xk], ["x", "s", "j", "h"], ["xf"])
+        xs.append(xk)
+    if not points:
+        return ca.Function("interval", [x, s, j, h], [xk], ["x", "s", "j", "h"], ["xf"])
+    xs = xs[:-1]
+    lva = [ca.horzcat(*c) for c in zip(*(motion((k + 1) * dt) for k in range(substeps - 1)))]
+    return ca.Function(
+        "interval_points", [x, s, j, h], [xk, ca.horzcat(*xs), *lva], ["x", "s", "j", "h"], ["xf", "xs", "l", "v", "a"]
+    )
 
 
 def chain_function(n_act: int) -> ca.Function:
@@ -129,8 +152,9 @@ def simulate_intervals(F: ca.Function, x0, S: np.ndarray, jerk: np.ndarray, h: f
     return np.array(X).T
 
 
-def solve(pb: Problem, jerk_guess: np.ndarray) -> Solution:
-    """IPOPT on the transcribed problem from ``jerk_guess`` (n_act, N), the jerks of the free actuators' guess."""
+def solve(pb: Problem, jerk_guess: np.ndarray, warm: Solution | None = None) -> Solution:
+    """IPOPT on the transcribed problem from ``jerk_guess`` (n_act, N), the jerks of the free actuators' guess
+    over t_s, or from ``warm``, a solution of the same problem with other limits (all its primal values)."""
     plant, N, n_act = pb.plant, pb.intervals, pb.plant.n_act
     F = interval_function(plant, n_act, pb.substeps)
     jlim = np.array([lim.jerk if np.isfinite(lim.jerk) else 1.0 for lim in pb.limits])
@@ -147,19 +171,29 @@ def solve(pb: Problem, jerk_guess: np.ndarray) -> Solution:
     Xi = opti.variable(plant.n_x, N + 1)
     X = ca.repmat(ca.DM(plant.x_static), 1, N + 1) + ca.diag(ca.DM(scale)) @ Xi
     _start_constraints(pb, opti, S, X, Xi, scale)
-    xf = F.map(N)(X[:, :N], S[:, :N], jerk, ca.repmat(h, 1, N))
+    shoot = interval_function(plant, n_act, pb.substeps, points=True) if pb.dense else F
+    out = shoot.map(N)(X[:, :N], S[:, :N], jerk, ca.repmat(h, 1, N))
+    xf = out[0] if pb.dense else out
     opti.subject_to(ca.vec((xf - X[:, 1:]) / ca.DM(scale)) == 0)
     opti.subject_to(S[:, N] == ca.DM(pb.s_join.ravel()))
     lam = plant.tension.map(N + 1)(X, S[0::3, :], S[1::3, :], S[2::3, :])
     terms, T_ref = _objective_terms(pb, opti, X[:, N], lam, T)
     _chain_constraints(pb, opti, U, S, lam, T_ref, T)
+    if pb.dense and pb.substeps > 1:  # the same limits at every substep: the tensions peak between the nodes
+        l, v, a = out[2:]
+        _point_constraints(pb, opti, plant.tension.map(N * (pb.substeps - 1))(out[1], l, v, a), l, v, T_ref)
     if np.isfinite(pb.residual_max):
-        opti.subject_to(terms["residual"] * pb.energy_scale() <= pb.residual_max)
+        opti.subject_to(terms["residual"] * pb.energy_scale() <= pb.residual_max - pb.backoff.get("residual", 0.0))
     opti.minimize(sum(pb.weights.get(k, 0.0) * v for k, v in terms.items()))
-    _initial_guess(pb, opti, F, U, Xi, S, T, jerk_guess, jlim, scale)
+    if warm is None:
+        _initial_guess(pb, opti, F, (U, Xi, S, T), jerk_guess, jlim, scale)
+    else:
+        _warm_start(pb, opti, (U, Xi, S, T), warm, jlim, scale)
     opts = {"ipopt.max_iter": pb.max_iter, "ipopt.tol": pb.tol, "ipopt.print_level": 0, "print_time": False}
     opts["ipopt.hessian_approximation"] = pb.hessian
     opts["expand"] = pb.expand
+    if warm is not None:
+        opts.update(WARM_OPTIONS)
     opti.solver("ipopt", opts)
     t0 = time.perf_counter()
     try:
@@ -174,7 +208,7 @@ def solve(pb: Problem, jerk_guess: np.ndarray) -> Solution:
         ) from None
     wall = time.perf_counter() - t0
     stats = opti.stats()
-    return _solution(pb, val, T, S, jerk, X, lam, terms, stats, wall)
+    return _solution(pb, opti, val, T, S, jerk, X, lam, terms, stats, wall)
 
 
 def _start_constraints(pb: Problem, opti: ca.Opti, S, X, Xi, scale) -> None:
@@ -215,25 +249,36 @@ def _objective_terms(pb: Problem, opti: ca.Opti, x_end, lam, T):
 
 def _chain_constraints(pb: Problem, opti: ca.Opti, U, S, lam, T_ref: float, T) -> None:
     opti.subject_to(opti.bounded(-1, ca.vec(U), 1))
-    for i, lim in enumerate(pb.limits):
-        for col, bound in ((2, lim.acceleration), (1, lim.velocity)):
-            if np.isfinite(bound):
-                opti.subject_to(opti.bounded(-1, S[3 * i + col, 1:].T / bound, 1))
-        lo, hi = lim.stroke
-        if np.isfinite(lo):
-            opti.subject_to(S[3 * i, :].T >= lo)
-        if np.isfinite(hi):
-            opti.subject_to(S[3 * i, :].T <= hi)
-    lo, hi = pb.tension
-    if np.isfinite(lo):
-        opti.subject_to(ca.vec(lam) / T_ref >= lo / T_ref)
-    if np.isfinite(hi):
-        opti.subject_to(ca.vec(lam) / T_ref <= hi / T_ref)
+    # the acceleration is piecewise linear: exact at the nodes
+    _point_constraints(pb, opti, lam, S[0::3, :], S[1::3, 1:], T_ref, S[2::3, 1:])
     if pb.free_time:
         opti.subject_to(opti.bounded(pb.t_min, T, pb.t_s))
 
 
-def _initial_guess(pb: Problem, opti, F, U, Xi, Svar, T, jerk_guess, jlim, scale) -> None:
+def _point_constraints(pb: Problem, opti: ca.Opti, lam, l, v, T_ref: float, a=None) -> None:
+    """Stroke, velocity, acceleration (rows per actuator) and tension (rows per cable) limits at a set of
+    points (columns), the bounds backed off by ``pb.backoff``."""
+    b = pb.backoff
+    for i, lim in enumerate(pb.limits):
+        for x, bound in ((a, lim.acceleration), (v, lim.velocity - b.get("velocity", 0.0))):
+            if x is not None and np.isfinite(bound):
+                opti.subject_to(opti.bounded(-1, x[i, :].T / bound, 1))
+        lo, hi = lim.stroke[0] + b.get("stroke_low", 0.0), lim.stroke[1] - b.get("stroke_high", 0.0)
+        if np.isfinite(lo):
+            opti.subject_to(l[i, :].T >= lo)
+        if np.isfinite(hi):
+            opti.subject_to(l[i, :].T <= hi)
+    m, K = lam.shape
+    lo = pb.tension[0] + np.broadcast_to(b.get("tension_low", 0.0), m)
+    hi = pb.tension[1] - np.broadcast_to(b.get("tension_high", 0.0), m)
+    if np.all(np.isfinite(lo)):
+        opti.subject_to(ca.vec(lam) / T_ref >= np.tile(lo / T_ref, K))
+    if np.all(np.isfinite(hi)):
+        opti.subject_to(ca.vec(lam) / T_ref <= np.tile(hi / T_ref, K))
+
+
+def _initial_guess(pb: Problem, opti, F, variables, jerk_guess, jlim, scale) -> None:
+    U, Xi, Svar, T = variables
     h = pb.t_s / pb.intervals
     jerk = np.asarray(jerk_guess, float)
     S = np.vstack([node_states(pb.s_start[i], jerk[i], h).T for i in range(pb.plant.n_act)])
@@ -245,7 +290,20 @@ def _initial_guess(pb: Problem, opti, F, U, Xi, Svar, T, jerk_guess, jlim, scale
         opti.set_initial(T, pb.t_s)
 
 
-def _solution(pb, val, T, S, jerk, X, lam, terms, stats, wall) -> Solution:
+def _warm_start(pb: Problem, opti, variables, warm: Solution, jlim, scale) -> None:
+    # measured on paper-swing-min-time: from the jerks alone (the start's l(0) not the optimum's) the
+    # re-solve took 118 iterations, against 41 for the first solve
+    U, Xi, Svar, T = variables
+    opti.set_initial(U, warm.jerk.T[pb.free] / jlim[pb.free, None])
+    opti.set_initial(Svar, warm.s.reshape(len(warm.times), -1).T)
+    opti.set_initial(Xi, (warm.x.T - pb.plant.x_static[:, None]) / scale[:, None])
+    if pb.free_time:
+        opti.set_initial(T, warm.t_s)
+    if warm.duals is not None and warm.duals.size == opti.ng:  # the same constraints, other bounds
+        opti.set_initial(opti.lam_g, warm.duals)
+
+
+def _solution(pb, opti, val, T, S, jerk, X, lam, terms, stats, wall) -> Solution:
     t_s = float(val(T)) if pb.free_time else pb.t_s
     N, n_act = pb.intervals, pb.plant.n_act
     s = np.asarray(val(S)).T.reshape(N + 1, n_act, 3)
@@ -266,4 +324,5 @@ def _solution(pb, val, T, S, jerk, X, lam, terms, stats, wall) -> Solution:
         success=bool(stats["success"]),
         iterations=int(stats["iter_count"]),
         wall_s=wall,
+        duals=np.asarray(val(opti.lam_g)).ravel(),
     )

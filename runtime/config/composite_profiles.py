@@ -198,9 +198,10 @@ class SplicedProfile(Profile):
     that is not is refused, since its jerks would be another motion's. From the
     last row on, ``after`` (a profile table) runs with its clock started there:
     l(t) = after(t - t_last), which must start at the last row's (l, v, a).
-    Before the first row the first l is held.
+    Before the first row the first l is held, or ``before`` (a profile table, on the run's own clock) runs,
+    which must end at the first row's (l, v, a): the swing a stop manoeuvre starts from.
 
-    Breakpoints: every row (the jerk jumps) and after's own, shifted.
+    Breakpoints: every row (the jerk jumps), before's own, and after's own, shifted.
 
     Examples
     --------
@@ -213,13 +214,14 @@ class SplicedProfile(Profile):
     """
 
     kind: ClassVar[str] = "spliced"
-    checks: ClassVar[dict] = {"file": string, "after": table}
+    checks: ClassVar[dict] = {"file": string, "after": table, "before": table}
     t: tuple
     l: tuple
     v: tuple
     a: tuple
     after: dict = field(default_factory=dict, metadata={"required": True})
     file: str = field(default="", metadata={"required": True})
+    before: dict | None = None
 
     def __post_init__(self):
         super().__post_init__()
@@ -248,6 +250,13 @@ class SplicedProfile(Profile):
                 f"after: starts at (l, v, a) = {end}, but the table ends at {[l[-1], v[-1], a[-1]]}; "
                 "the motion must be continuous in l, v and a"
             )
+        if self.before is not None:
+            first = [float(x) for x in self.before_profile().function()(t[0])]
+            if not np.allclose(first, [l[0], v[0], a[0]], rtol=1e-9, atol=1e-9 * scale):
+                raise ProfileError(
+                    f"before: ends at (l, v, a) = {first} at t = {float(t[0])!r} s, but the table starts at "
+                    f"{[float(l[0]), float(v[0]), float(a[0])]}; the motion must be continuous in l, v and a"
+                )
 
     @classmethod
     def from_config(cls, values, base_dir, key_prefix):
@@ -255,10 +264,13 @@ class SplicedProfile(Profile):
         key = join_key(key_prefix, "file")
         path = resolve_path(values["file"], base_dir)
         t, l, v, a = read_columns(path, key, ("t", "l", "v", "a"))
-        return cls.built(key_prefix, t=t, l=l, v=v, a=a, after=values["after"], file=str(path))
+        return cls.built(key_prefix, t=t, l=l, v=v, a=a, after=values["after"], file=str(path), before=values["before"])
 
     def after_profile(self) -> Profile:
         return profile_from_config(self.after, key_prefix="after")
+
+    def before_profile(self) -> Profile | None:
+        return None if self.before is None else profile_from_config(self.before, key_prefix="before")
 
     def position(self, t):
         tg = np.asarray(self.t, float)
@@ -273,14 +285,17 @@ class SplicedProfile(Profile):
             by_interval(v[:-1]) + s * (by_interval(a[:-1]) / 2 + s * by_interval(j) / 6)
         )
         after = self.after_profile().position(t - tg[-1])
-        return ca.if_else(t < tg[0], l[0] + 0.0 * t, ca.if_else(t >= tg[-1], after, inside))
+        before = l[0] + 0.0 * t if self.before is None else self.before_profile().position(t)
+        return ca.if_else(t < tg[0], before, ca.if_else(t >= tg[-1], after, inside))
 
     def breakpoints(self, t_end):
         later = [self.t[-1] + b for b in self.after_profile().breakpoints(t_end - self.t[-1])]
-        return times_inside([*self.t, *later], t_end)
+        earlier = [] if self.before is None else self.before_profile().breakpoints(self.t[0])
+        return times_inside([*earlier, *self.t, *later], t_end)
 
     def config(self):
-        return {"kind": self.kind, "file": self.file, "after": dict(self.after)}
+        before = {} if self.before is None else {"before": dict(self.before)}
+        return {"kind": self.kind, "file": self.file, "after": dict(self.after), **before}
 
     def describe(self):
         return self.config() | {

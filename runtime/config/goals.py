@@ -21,7 +21,8 @@ A goal file (TOML) holds:
 - ``[inner]``: the model optimised on, ``basis`` and ``n`` of the condensed model;
 - ``[transcription]``: ``intervals`` (N, at most MAX_INTERVALS) and ``substeps``
   (RK4 steps per interval, at most MAX_SUBSTEPS): the size of the problem;
-- ``[solver]``: IPOPT's ``max_iter``, ``tol`` and ``hessian``.
+- ``[solver]``: IPOPT's ``max_iter``, ``tol`` and ``hessian``; ``refinements``, how many times an optimum
+  whose dense replay breaks a limit is re-solved before it is reported as failed.
 
 Examples
 --------
@@ -75,7 +76,11 @@ TRANSCRIPTION_KEYS = {"intervals": 40, "substeps": 6}
 MAX_INTERVALS, MAX_SUBSTEPS = 1000, 100
 #: IPOPT counts its iterations in a C int
 IPOPT_MAX_INT = 2**31 - 1
-SOLVER_KEYS = {"max_iter": 300, "tol": 1e-8, "hessian": "exact"}
+#: refinements: how many times an optimum whose dense replay breaks a limit is re-solved, with the limits at
+#: every substep and then tightened by the violation (measured: paper-swing-min-time needs 1 to 2)
+SOLVER_KEYS = {"max_iter": 300, "tol": 1e-8, "hessian": "exact", "refinements": 4}
+#: the most refinements: each is a whole IPOPT solve (44 s on paper-swing-min-time)
+MAX_REFINEMENTS = 20
 #: target and start motions: the steady, periodic kinds
 STEADY_KINDS = ("sine", "constant")
 
@@ -146,6 +151,7 @@ def goal_from_dict(raw: Mapping, name: str = "goal") -> Goal:
     check_integer("solver.max_iter", solver["max_iter"], high=IPOPT_MAX_INT)
     check_number("solver.tol", solver["tol"], low=0.0, low_open=True)
     check_choice("solver.hessian", solver["hessian"], ("exact", "limited-memory"))
+    check_integer("solver.refinements", solver["refinements"], low=0, high=MAX_REFINEMENTS)
     tr = _section(raw, "transcription", TRANSCRIPTION_KEYS)
     inner = _section(raw, "inner", INNER_KEYS)
     check_choice("inner.basis", inner["basis"], BASES)

@@ -209,7 +209,7 @@ def scenario_from_dict(raw: Mapping, *, name: str | None = None, base_dir: Path 
     _check_shapers(actuators, t_end)
     solver = resolve_solver(raw.get("solver", {}), t_end, model.constraint)
     check_reduction(model.reduction, model.constraint, solver.method)
-    return Scenario(
+    sc = Scenario(
         name=name,
         t_end=t_end,
         model=model,
@@ -220,6 +220,36 @@ def scenario_from_dict(raw: Mapping, *, name: str | None = None, base_dir: Path 
         base_dir=base_dir,
         raw=freeze(raw),
     )
+    if solver.start == "periodic":
+        _check_periodic_start(sc)
+    return sc
+
+
+def _check_periodic_start(sc: Scenario) -> None:
+    """A periodic start needs the linear constraint (its swing is found on the condensed model) and an
+    actuation that is one period over [0, solver.start_period]: back at its (l, v, a) of t = 0."""
+    period = sc.solver.start_period
+    if sc.model.constraint != "linear":
+        raise ScenarioError(
+            f"solver.start = 'periodic' with model.constraint = {sc.model.constraint!r}: the steady swing is "
+            "found on the condensed model, which needs the linear constraint; set model.constraint = 'linear'"
+        )
+    if any(cfg.get("frequencies") == FROM_MODES for cfg in sc.actuators.values()):
+        return  # shaped to the modes: checked once tuned, as the shaper's duration is
+    act = sc.actuation().function()
+    x0, x1 = (np.concatenate([np.asarray(x, float).ravel() for x in act(t)]) for t in (0.0, period))
+    m = sc.model.m
+    scale = max(np.abs(x0[:m]).max(), np.abs(x0[m : 2 * m]).max() * period, np.abs(x0[2 * m :]).max() * period**2)
+    tol = 1e-9 * max(scale, 1e-12) / np.repeat([1.0, period, period**2], m)
+    bad = np.flatnonzero(np.abs(x1 - x0) > tol)
+    if bad.size:
+        k, c = divmod(int(bad[0]), m)
+        what = ("l", "v", "a")[k]
+        raise ScenarioError(
+            f"solver.start_period = {period:g} s: the actuation is not periodic over it: cable {c + 1}'s {what} is "
+            f"{x0[bad[0]]:.6g} at t = 0 and {x1[bad[0]]:.6g} at t = {period:g} s; allowed: the period of the "
+            "motion the run starts swinging under (e.g. 1 / frequency of a sine)"
+        )
 
 
 def _check_name(name: Any) -> str:

@@ -34,7 +34,10 @@ from .checks import (
 from .model_section import section_defaults
 
 METHODS = ("ode", "dae")
-STARTS = ("impulsive", "translate")
+#: the start: static equilibrium at l(0) with consistent velocities of least energy ("impulsive") or with the
+#: platform moving with the actuators ("translate"); or the steady periodic swing of the actuation's first
+#: solver.start_period seconds ("periodic")
+STARTS = ("impulsive", "translate", "periodic")
 ON_SLACK = ("error", "record")
 SCHEMES = ("auto", "bdf", "adams", "adams-newton")
 #: "auto": the faster one for the scenario (config/integrator_choice.py); CVODES for sensitivities
@@ -51,7 +54,8 @@ class SolverSection:
     rtol: float = 1e-6
     atol: float = 1e-9
     dt: float = 0.01  # s, output step
-    start: str = "impulsive"  # "impulsive" | "translate" (docs/model.md section 7)
+    start: str = "impulsive"  # "impulsive" | "translate" | "periodic" (docs/model.md section 7)
+    start_period: float = 0.0  # s, start = "periodic": the period of the steady swing the run starts on
     on_slack: str = "error"  # "error" | "record"
     max_steps: int = 100000  # per output interval
     max_step: float = 0.0  # s, largest step the integrator may take; 0: no limit
@@ -105,6 +109,7 @@ def resolve_solver(raw: Mapping, t_end: float, constraint: str) -> SolverSection
         atol=check_number("solver.atol", cfg["atol"], low=0.0, low_open=True),
         dt=_output_step(cfg["dt"], t_end),
         start=check_choice("solver.start", cfg["start"], STARTS),
+        start_period=_start_period(cfg["start"], cfg["start_period"], t_end),
         on_slack=check_choice("solver.on_slack", cfg["on_slack"], ON_SLACK),
         max_steps=check_integer("solver.max_steps", cfg["max_steps"]),
         max_step=check_number("solver.max_step", cfg["max_step"], low=0.0),
@@ -128,6 +133,22 @@ def resolve_solver(raw: Mapping, t_end: float, constraint: str) -> SolverSection
             "ODE reduction (docs/model.md section 6); set solver.method = 'dae'"
         )
     return out
+
+
+def _start_period(start: str, period, t_end: float) -> float:
+    """solver.start_period: in (0, t_end] with start = "periodic", and given only with it."""
+    period = check_number("solver.start_period", period, low=0.0)
+    if start != "periodic" and period != 0:
+        raise ScenarioError(
+            f"solver.start_period = {period!r} s with solver.start = {start!r}: a start period is for the periodic "
+            "start only; set solver.start = 'periodic', or leave solver.start_period out"
+        )
+    if start == "periodic" and not 0 < period <= t_end:
+        raise ScenarioError(
+            f"solver.start_period = {period!r} s with solver.start = 'periodic': allowed: the period of the swing "
+            f"the run starts on, 0 < start_period <= t_end = {t_end:g} s"
+        )
+    return period
 
 
 def _check_samples(solver: SolverSection, t_end: float) -> None:

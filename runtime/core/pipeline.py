@@ -39,6 +39,7 @@ from .initial_state import initial_state
 from .integrate import integrate
 from .integration_loop import Trajectory, output_grid
 from .model import Model, load_model
+from .motion_plant import periodic_start
 from .result_dataset import build_dataset, energy_balance
 from .rope_tension import (
     ENVELOPE_STATIONS,
@@ -48,7 +49,7 @@ from .rope_tension import (
     rope_variables,
     static_rope_tension,
 )
-from .statics import StaticState
+from .statics import StaticState, static_equilibrium
 
 log = logging.getLogger("cableswing")
 
@@ -92,8 +93,18 @@ def check_sheaves_stay_on_cable(sc: Scenario, l: np.ndarray) -> None:
 
 
 def start(s: Setup) -> tuple[StaticState, np.ndarray]:
-    """The static equilibrium at l(0) and the start velocities of ``solver.start``."""
-    return initial_state(s.model, s.p, s.act, s.scenario.solver.start)
+    """The start state of ``solver.start``: the static equilibrium at l(0) and consistent velocities, or
+    (``periodic``) that equilibrium with q the steady swing's at t = 0; and the start velocities."""
+    sc = s.scenario
+    if sc.solver.start != "periodic":
+        return initial_state(s.model, s.p, s.act, sc.solver.start)
+    q0, qd0 = periodic_start(sc, s.model, sc.solver.start_period)
+    return dataclasses.replace(static_state(s), q=q0), qd0
+
+
+def static_state(s: Setup) -> StaticState:
+    """The static equilibrium at l(0)."""
+    return static_equilibrium(s.model, s.p, np.asarray(s.act(0.0)[0], float).ravel())
 
 
 @contextmanager
@@ -145,9 +156,11 @@ def run(s: Setup, st: StaticState, qd0: np.ndarray, progress: bool = False) -> T
 def dataset(s: Setup, st: StaticState, tr: Trajectory) -> xr.Dataset:
     """The result Dataset of a trajectory, with the scenario and the energy balance in its attributes."""
     sc = s.scenario
+    if sc.solver.start == "periodic":  # st holds the swing's start: the static references are at rest
+        st = static_state(s)
     attrs = {
         "scenario": sc.to_dict(),
-        "start": f"static equilibrium at l(0), {sc.solver.start} velocities",
+        "start": start_description(sc),
         "static_tension_N": st.tension.tolist(),
         "actuation": s.actuation.describe(),
         "title": f"cableswing result: {sc.name}",
@@ -159,6 +172,13 @@ def dataset(s: Setup, st: StaticState, tr: Trajectory) -> xr.Dataset:
     ds = build_dataset(s.model, s.p, s.act, tr, attrs)
     ds.attrs["energy_balance"] = json.dumps(energy_balance(ds))
     return with_rope_tension(ds, s, st, tr)
+
+
+def start_description(sc: Scenario) -> str:
+    """What a run starts from, as its results record it (attribute ``start``)."""
+    if sc.solver.start == "periodic":
+        return f"the steady periodic swing of the actuation's first {sc.solver.start_period:g} s, at its t = 0"
+    return f"static equilibrium at l(0), {sc.solver.start} velocities"
 
 
 def with_rope_tension(ds: xr.Dataset, s: Setup, st: StaticState, tr: Trajectory) -> xr.Dataset:

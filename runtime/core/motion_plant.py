@@ -22,11 +22,11 @@ import casadi as ca
 import numpy as np
 
 from ..config.scenario import Scenario
-from ..core.condensed import condensation_data, condensed_functions, pose_indices
-from ..core.model import Model
-from ..core.reduced_ode import n_integrals
-from ..core.statics import StaticState, static_equilibrium
 from ..errors import CableswingError
+from .condensed import condensation_data, condensed_functions, pose_indices
+from .model import Model
+from .reduced_ode import n_integrals
+from .statics import StaticState, static_equilibrium
 
 #: relative distance of f * period from an integer below which the periodic orbit is refused as resonant
 RESONANCE = 1e-3
@@ -101,6 +101,34 @@ def condensed_plant(sc: Scenario, model: Model, l_static) -> Plant:
     W[:6, :6], W[6:, 6:] = 0.5 * (K + K.T), 0.5 * (M + M.T)
     state = tuple(model.pose_names) + tuple(f"{k}_dot" for k in model.pose_names)
     return Plant(ode, tension, force_fn, W, A, x_static, state, n_act)
+
+
+def motion_function(profiles: list) -> ca.Function:
+    """t -> (l, v, a) per actuator of a list of profiles."""
+    t = ca.SX.sym("t")
+    l = ca.vertcat(*[ca.SX(p.position(t)) for p in profiles])
+    v = ca.jacobian(l, t)
+    return ca.Function("motion", [t], [l, v, ca.jacobian(v, t)])
+
+
+def periodic_start(sc: Scenario, model: Model, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """(q, qd) at t = 0 of the steady periodic swing under the actuation's first ``period`` seconds.
+
+    The swing is found by :func:`periodic_orbit` on the condensed model of ``model`` (cables in their static
+    response) and lifted to all of ``model``'s coordinates by that response: the cable modes carry no free
+    vibration of their own at t = 0.
+    """
+    names, _ = actuator_map(sc)
+    profiles = sc.actuation().profiles
+    motion = motion_function([profiles[n] for n in names])
+    plant = condensed_plant(sc, model, np.asarray(motion(0.0)[0], float).ravel())
+    x0 = periodic_orbit(plant, motion, period, plant.x_static)
+    p = sc.parameter_values(model.parameters)
+    lva = (np.asarray(x, float).ravel() for x in sc.actuation().function()(0.0))
+    xi = np.concatenate([x0, np.zeros(n_integrals(model.m))])
+    outputs = condensed_functions(model, compiled=False)["condensed_outputs"]
+    q, qd, *_ = outputs(xi, *lva, p, condensation_data(model, p))
+    return np.asarray(q, float).ravel(), np.asarray(qd, float).ravel()
 
 
 def rest_statics(sc: Scenario, model: Model, l_act) -> StaticState:
