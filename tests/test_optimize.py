@@ -138,6 +138,8 @@ def start_goal(**changes) -> dict:
         ({"target": {"A": {"kind": "paper"}}}, r"target.A.kind = 'paper'.*allowed values are 'sine', 'constant'"),
         ({"limits.tension": [-1.0, 5e4]}, r"limits.tension = \[-1.0, 50000.0\]: T_min must be >= 0"),
         ({"objective": {"residual": 0.0}}, r"objective: every weight is 0"),
+        ({"solver": {"refinements": -1}}, r"solver.refinements = -1: must be an integer from 0 to 20"),
+        ({"solver": {"refinements": 2.0}}, r"solver.refinements = 2.0: expected an integer"),
     ],
 )
 def test_bad_goals_are_refused_before_work(changes, message):
@@ -155,6 +157,13 @@ def test_cli_names_an_unknown_goal():
 def test_spliced_profile_refuses_rows_that_are_not_one_motion():
     with pytest.raises(ProfileError, match="row 3: l, v do not follow"):
         SplicedProfile(t=(0.0, 1.0), l=(0.0, 0.2), v=(0.0, 0.5), a=(0.0, 1.0), after={"kind": "constant", "value": 0.2})
+
+
+def test_spliced_profile_refuses_a_before_that_does_not_end_at_its_first_row():
+    sine = {"kind": "sine", "amplitude": 0.2, "frequency": 0.1}  # at t = 10 s: l = 0, v = 0.1257 m/s
+    rows = {"t": (10.0, 11.0), "l": (0.0, 0.0), "v": (0.0, 0.0), "a": (0.0, 0.0)}
+    with pytest.raises(ProfileError, match=r"before: ends at \(l, v, a\) = \[.*0.1256.*\] at t = 10.0 s, but the"):
+        SplicedProfile(**rows, after={"kind": "constant"}, before=sine)
 
 
 def test_exported_optimum_replays_the_optimisers_tensions(tmp_path):
