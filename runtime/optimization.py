@@ -350,6 +350,8 @@ class OptimizationResult:
         if self.t_pre > 0:
             raw["t_end"] = opt.scenario.t_end + self.t_pre
             raw["solver"].update(start="periodic", start_period=opt.start_period)
+        elif raw["solver"]["start"] == "periodic":  # the optimum starts at rest, v(0) = 0, as it was designed
+            raw["solver"].update(start="impulsive", start_period=0.0)
         for name, tgt, start in zip(opt.names, opt.targets, opt.starts):
             cables = raw["actuators"][name]["cables"]
             if name in files:

@@ -3,7 +3,8 @@
 The start is the static equilibrium at l(0) (:mod:`cableswing.core.statics`);
 :func:`initial_velocities` adds velocities that satisfy the velocity
 constraint G qd + dg/dl v(0) = 0, and :func:`consistent_accelerations` the
-accelerations and tensions of a state.
+accelerations and tensions of a state. Or (``solver.start = "periodic"``)
+:func:`periodic_start`: the steady swing of the actuation's first period.
 """
 
 from __future__ import annotations
@@ -12,9 +13,15 @@ import casadi as ca
 import numpy as np
 
 from ..config.checks import ScenarioError
-from ..config.sections import STARTS
+from ..config.scenario import Scenario
+from .condensed import condensation_data, condensed_functions
 from .model import Model
+from .motion_plant import actuator_map, condensed_plant, motion_function, periodic_orbit
+from .reduced_ode import n_integrals
 from .statics import StaticState, static_equilibrium
+
+#: the starts from static equilibrium, by how their velocities are chosen
+VELOCITY_STARTS = ("impulsive", "translate")
 
 
 def consistent_accelerations(model: Model, p, q, qd, l, v, a):
@@ -51,8 +58,8 @@ def initial_velocities(model: Model, p, q0, l0, v0, start: str = "impulsive") ->
     impulsive start from rest); ``translate``: cables at constant strain
     (modal rates zero) and the platform moving with the actuators.
     """
-    if start not in STARTS:
-        raise ScenarioError(f"solver.start must be one of {STARTS}, got {start!r}")
+    if start not in VELOCITY_STARTS:
+        raise ScenarioError(f"solver.start must be one of {VELOCITY_STARTS} here, got {start!r}")
     n, m = model.n_q, model.m
     zq = np.zeros(n)
     zm = np.zeros(m)
@@ -81,3 +88,23 @@ def initial_state(model: Model, p, act: ca.Function, start: str) -> tuple[Static
     st = static_equilibrium(model, p, l0)
     qd0 = initial_velocities(model, p, st.q, l0, v0, start)
     return st, qd0
+
+
+def periodic_start(sc: Scenario, model: Model, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """(q, qd) at t = 0 of the steady periodic swing under the actuation's first ``period`` seconds.
+
+    The swing is found by :func:`periodic_orbit` on the condensed model of ``model`` (cables in their static
+    response) and lifted to all of ``model``'s coordinates by that response: the cable modes carry no free
+    vibration of their own at t = 0.
+    """
+    names, _ = actuator_map(sc)
+    profiles = sc.actuation().profiles
+    motion = motion_function([profiles[n] for n in names])
+    plant = condensed_plant(sc, model, np.asarray(motion(0.0)[0], float).ravel())
+    x0 = periodic_orbit(plant, motion, period, plant.x_static)
+    p = sc.parameter_values(model.parameters)
+    lva = (np.asarray(x, float).ravel() for x in sc.actuation().function()(0.0))
+    xi = np.concatenate([x0, np.zeros(n_integrals(model.m))])
+    outputs = condensed_functions(model, compiled=False)["condensed_outputs"]
+    q, qd, *_ = outputs(xi, *lva, p, condensation_data(model, p))
+    return np.asarray(q, float).ravel(), np.asarray(qd, float).ravel()

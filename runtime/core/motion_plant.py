@@ -111,26 +111,6 @@ def motion_function(profiles: list) -> ca.Function:
     return ca.Function("motion", [t], [l, v, ca.jacobian(v, t)])
 
 
-def periodic_start(sc: Scenario, model: Model, period: float) -> tuple[np.ndarray, np.ndarray]:
-    """(q, qd) at t = 0 of the steady periodic swing under the actuation's first ``period`` seconds.
-
-    The swing is found by :func:`periodic_orbit` on the condensed model of ``model`` (cables in their static
-    response) and lifted to all of ``model``'s coordinates by that response: the cable modes carry no free
-    vibration of their own at t = 0.
-    """
-    names, _ = actuator_map(sc)
-    profiles = sc.actuation().profiles
-    motion = motion_function([profiles[n] for n in names])
-    plant = condensed_plant(sc, model, np.asarray(motion(0.0)[0], float).ravel())
-    x0 = periodic_orbit(plant, motion, period, plant.x_static)
-    p = sc.parameter_values(model.parameters)
-    lva = (np.asarray(x, float).ravel() for x in sc.actuation().function()(0.0))
-    xi = np.concatenate([x0, np.zeros(n_integrals(model.m))])
-    outputs = condensed_functions(model, compiled=False)["condensed_outputs"]
-    q, qd, *_ = outputs(xi, *lva, p, condensation_data(model, p))
-    return np.asarray(q, float).ravel(), np.asarray(qd, float).ravel()
-
-
 def rest_statics(sc: Scenario, model: Model, l_act) -> StaticState:
     """The static equilibrium (q, tensions) with the actuators at ``l_act``."""
     _, P = actuator_map(sc)

@@ -35,11 +35,10 @@ from ..config.checks import ScenarioError
 from ..config.integrator_choice import choose_integrator
 from ..config.scenario import Scenario
 from .condensed import integrate_condensed
-from .initial_state import initial_state
+from .initial_state import initial_state, periodic_start
 from .integrate import integrate
 from .integration_loop import Trajectory, output_grid
 from .model import Model, load_model
-from .motion_plant import periodic_start
 from .result_dataset import build_dataset, energy_balance
 from .rope_tension import (
     ENVELOPE_STATIONS,
