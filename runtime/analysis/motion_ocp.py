@@ -7,6 +7,9 @@ nodes. Each interval's plant response comes from ``substeps`` RK4 steps of the
 plant's ODE with the actuators' exact (l, v, a) at every stage, one
 ``ca.Function`` mapped over the intervals; the shooting gaps are equality
 constraints. CasADi differentiates it all exactly (IPOPT's exact Hessian).
+The limits on l, v and the tensions hold at the nodes, or with ``dense`` also
+at the end of every RK4 substep, each bound tightened by its ``backoff``
+(:mod:`cableswing.analysis.dense_replay` decides both).
 
 Why multiple shooting with RK4 and not collocation: the plant is 12 smooth,
 lightly coupled states whose fastest mode (5.3 Hz) is resolved by RK4 at
