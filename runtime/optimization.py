@@ -22,7 +22,7 @@ import numpy as np
 
 from .analysis.actuator_chain import binding_limits, first_feasible_time, shortest_time, solve_chain
 from .analysis.dense_replay import POINTS, solve_within_limits
-from .analysis.motion_ocp import Problem, Solution
+from .analysis.motion_ocp import Problem, Sample, Solution, interval_function, simulate_intervals
 from .analysis.shaper_tuning import tune_to_modes, untuned_actuators
 from .config.cases import as_scenario, load_scenario
 from .config.checks import ScenarioError
@@ -302,6 +302,7 @@ class Optimization:
             tol=g.solver["tol"],
             hessian=g.solver["hessian"],
             free_start=g.free_start,
+            others=[self._sample(sc, model, k) for k in self.frequency_factors()],
         )
         guess = np.array(
             [
@@ -313,6 +314,26 @@ class Optimization:
         )
         pb, sol, rounds = solve_within_limits(pb, guess, self.names, self.goal.solver["refinements"])
         return OptimizationResult(self, sc, pb, sol, time.perf_counter() - wall0, rounds)
+
+    def frequency_factors(self) -> list[float]:
+        """The factors on every natural frequency of the models beside the inner one ([robust] frequency)."""
+        d = self.goal.robust["frequency"]
+        return [1 - d, 1 + d] if d > 0 else []
+
+    def _sample(self, sc: Scenario, model, factor: float) -> Sample:
+        """The inner model with every natural frequency times ``factor``: every mass divided by factor^2 and g
+        multiplied by it, so that the weights, the static states and the stiffnesses stay the inner model's."""
+        m = sc.model
+        k = factor**2
+        scaled = sc.replace(
+            m_c=m.m_c / k,
+            I_c=(np.asarray(m.I_c, float) / k).tolist(),
+            sheave_m=(np.asarray(m.sheave_m, float) / k).tolist(),
+            rho=(np.asarray(m.rho, float) / k).tolist(),
+            g=m.g * k,
+        )
+        plant = condensed_plant(scaled, model, self.s_join[:, 0])
+        return Sample(plant, self._orbit(scaled, model, plant, self.targets, self.period, self.s_join))
 
     @staticmethod
     def _orbit(sc, model, plant, profiles, period, s_at0) -> np.ndarray:
@@ -401,6 +422,7 @@ class OptimizationResult:
             "terms": sol.terms,
             "weights": pb.weights,
             "residual_energy_J": sol.residual_J,
+            "robust": {"frequency_factors": opt.frequency_factors(), "residual_J": self.sample_residuals()},
             "start_gap_energy_J": pb.energy_scale(),
             "solver": {
                 "status": sol.status,
@@ -440,6 +462,17 @@ class OptimizationResult:
                 "tension_max_N": reference.tension.values.max(0).tolist(),
             },
         }
+
+    def sample_residuals(self) -> list[float]:
+        """J: the optimum's residual energy on each of the robust models (the inner model's own RK4)."""
+        pb, sol = self.problem, self.solution
+        out = []
+        for o in pb.others:
+            F = interval_function(o.plant, o.plant.n_act, pb.substeps)
+            S = sol.s.reshape(len(sol.times), -1).T
+            X = simulate_intervals(F, sol.x[0], S, sol.jerk.T, sol.t_s / pb.intervals)
+            out.append(o.plant.energy(X[:, -1] - o.x_join))
+        return out
 
     def save(self, folder: str | Path, plots: bool = True) -> dict:
         """The motion, optimized.toml, the plots and optimize.json as one folder; returns the report."""

@@ -15,7 +15,14 @@ from scipy.linalg import expm
 import cableswing as cs
 from cableswing.analysis.actuator_chain import shortest_time, solve_chain
 from cableswing.analysis.dense_replay import ACCEPT, solve_within_limits
-from cableswing.analysis.motion_ocp import OptimizationError, Problem, interval_function, simulate_intervals, solve
+from cableswing.analysis.motion_ocp import (
+    OptimizationError,
+    Problem,
+    Sample,
+    interval_function,
+    simulate_intervals,
+    solve,
+)
 from cableswing.config.checks import ProfileError, ScenarioError
 from cableswing.config.goals import Limits, goal_from_dict
 from cableswing.config.profiles import SplicedProfile
@@ -24,23 +31,23 @@ from cableswing.core.motion_plant import Plant
 OMEGA, K = 2 * math.pi * 1.3, 1.0e4  # the single mode: 1.3 Hz, spring stiffness N/m (unit mass)
 
 
-def single_mode() -> Plant:
+def single_mode(omega: float = OMEGA) -> Plant:
     """x'' = -omega^2 (x - l): a unit mass on a spring whose other end the actuator moves; tension k (l - x) + 1e3."""
     x, l, v, a = ca.SX.sym("x", 2), ca.SX.sym("l", 1), ca.SX.sym("v", 1), ca.SX.sym("a", 1)
     ins = [x, l, v, a]
-    ode = ca.Function("ode", ins, [ca.vertcat(x[1], -(OMEGA**2) * (x[0] - l))])
+    ode = ca.Function("ode", ins, [ca.vertcat(x[1], -(omega**2) * (x[0] - l))])
     tension = ca.Function("tension", ins, [1e3 + K * (l - x[0])])
-    W = np.diag([OMEGA**2, 1.0])  # 1/2 dx^T W dx = the oscillation's energy (unit mass)
-    A = np.array([[0.0, 1.0], [-(OMEGA**2), 0.0]])
+    W = np.diag([omega**2, 1.0])  # 1/2 dx^T W dx = the oscillation's energy (unit mass)
+    A = np.array([[0.0, 1.0], [-(omega**2), 0.0]])
     return Plant(ode, tension, tension, W, A, np.zeros(2), ("x", "x_dot"), 1)
 
 
-def exact_states(jerk: np.ndarray, T: float, samples: int = 1) -> np.ndarray:
+def exact_states(jerk: np.ndarray, T: float, samples: int = 1, omega: float = OMEGA) -> np.ndarray:
     """The oscillator's states (x, x_dot, l, v, a) under the piecewise-constant jerks from rest, ``samples``
     per interval after t = 0: exact (matrix exponential)."""
     # state (x, x_dot, l, v, a), input the jerk: exact zero-order-hold discretisation
     Ac = np.zeros((6, 6))
-    Ac[0, 1], Ac[1, 0], Ac[1, 2] = 1.0, -(OMEGA**2), OMEGA**2
+    Ac[0, 1], Ac[1, 0], Ac[1, 2] = 1.0, -(omega**2), omega**2
     Ac[2, 3], Ac[3, 4], Ac[4, 5] = 1.0, 1.0, 1.0
     Phi = expm(Ac * T / len(jerk) / samples)
     z, out = np.zeros(6), []
@@ -110,6 +117,22 @@ def test_optimum_keeps_its_tension_band_between_the_nodes():
     assert rounds[-1]["worst_margin"]["margin"] >= -slack
 
 
+def test_robust_optimum_leaves_less_ringing_off_its_frequency():
+    pb = rest_to_rest()
+    guess = solve_chain(pb.s_start[0], pb.s_join[0], pb.t_s, pb.intervals, pb.limits[0])[None, :]
+    plain = solve(pb, guess)
+    pb.others = [Sample(single_mode(OMEGA * k), pb.x_join) for k in (0.95, 1.05)]
+    robust = solve(pb, guess)
+
+    def ringing(sol, k):  # the exact residual energy on a mode of frequency k * OMEGA: closed form
+        z = exact_states(sol.jerk[:, 0], sol.t_s, 1, OMEGA * k)[-1]
+        return 0.5 * ((OMEGA * k) ** 2 * (z[0] - 0.1) ** 2 + z[1] ** 2)
+
+    for k in (0.97, 1.03):  # between the sampled models: 3 % off
+        assert ringing(robust, k) < 0.1 * ringing(plain, k)
+    assert ringing(robust, 1.0) < 1e-6 * pb.energy_scale()  # still (nearly) none on the nominal mode
+
+
 def start_goal(**changes) -> dict:
     raw = {
         "t_s": 2.0,
@@ -139,6 +162,8 @@ def start_goal(**changes) -> dict:
         ({"limits.tension": [-1.0, 5e4]}, r"limits.tension = \[-1.0, 50000.0\]: T_min must be >= 0"),
         ({"objective": {"residual": 0.0}}, r"objective: every weight is 0"),
         ({"solver": {"refinements": -1}}, r"solver.refinements = -1: must be an integer from 0 to 20"),
+        ({"robust": {"frequency": 0.5}}, r"robust.frequency = 0.5"),
+        ({"robust": {"frequencies": 0.02}}, r"unknown key 'robust.frequencies'; did you mean 'robust.frequency'"),
         ({"solver": {"refinements": 2.0}}, r"solver.refinements = 2.0: expected an integer"),
     ],
 )

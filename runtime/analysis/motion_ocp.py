@@ -75,6 +75,9 @@ class Problem:
     free_start: bool = False  # the free actuators start from rest anywhere in their stroke
     #: the limits on l, v and the tensions also at every RK4 substep, not only at the nodes
     dense: bool = False
+    #: other models the motion must also leave without ringing (robustness): each a :class:`Sample` with the
+    #: same static states as ``plant`` (its frequencies scaled by its masses); the residual term is their mean
+    others: list = field(default_factory=list)
     #: how far each bound is tightened: "tension_low", "tension_high" (N, per cable), "stroke_low",
     #: "stroke_high" (m), "velocity" (m/s), "residual" (J); see :mod:`cableswing.analysis.dense_replay`
     backoff: dict = field(default_factory=dict)
@@ -85,6 +88,14 @@ class Problem:
 
     def energy_scale(self) -> float:
         return max(self.plant.energy(self.x_start - self.x_join), 1e-300)
+
+
+@dataclass
+class Sample:
+    """A model beside the nominal plant: its plant and the steady swing's state at t_s it must join."""
+
+    plant: Plant
+    x_join: np.ndarray
 
 
 @dataclass
@@ -181,6 +192,9 @@ def solve(pb: Problem, jerk_guess: np.ndarray, warm: Solution | None = None) -> 
     opti.subject_to(S[:, N] == ca.DM(pb.s_join.ravel()))
     lam = plant.tension.map(N + 1)(X, S[0::3, :], S[1::3, :], S[2::3, :])
     terms, T_ref = _objective_terms(pb, opti, X[:, N], lam, T)
+    others = [_other_model(pb, opti, o, X[:, 0], S, jerk, h) for o in pb.others]
+    if others:  # the residual averaged over the models: the motion must not ring on any of them
+        terms["residual"] = (terms["residual"] + sum(r for *_, r in others)) / (1 + len(others))
     _chain_constraints(pb, opti, U, S, lam, T_ref, T)
     if pb.dense and pb.substeps > 1:  # the same limits at every substep: the tensions peak between the nodes
         l, v, a = out[2:]
@@ -192,6 +206,11 @@ def solve(pb: Problem, jerk_guess: np.ndarray, warm: Solution | None = None) -> 
         _initial_guess(pb, opti, F, (U, Xi, S, T), jerk_guess, jlim, scale)
     else:
         _warm_start(pb, opti, (U, Xi, S, T), warm, jlim, scale)
+    for Xo, Fo, so, _ in others:  # each model's guess: its own response to the guessed motion, from the start
+        Sg, jg, x0 = (opti.value(v, opti.initial()) for v in (S, jerk, X[:, 0]))
+        Tg = opti.value(T, opti.initial()) if pb.free_time else pb.t_s
+        Xg = simulate_intervals(Fo, np.asarray(x0).ravel(), np.asarray(Sg), np.atleast_2d(jg), Tg / N)
+        opti.set_initial(Xo, (Xg - pb.plant.x_static[:, None]) / so[:, None])
     opts = {"ipopt.max_iter": pb.max_iter, "ipopt.tol": pb.tol, "ipopt.print_level": 0, "print_time": False}
     opts["ipopt.hessian_approximation"] = pb.hessian
     opts["expand"] = pb.expand
@@ -212,6 +231,22 @@ def solve(pb: Problem, jerk_guess: np.ndarray, warm: Solution | None = None) -> 
     wall = time.perf_counter() - t0
     stats = opti.stats()
     return _solution(pb, opti, val, T, S, jerk, X, lam, terms, stats, wall)
+
+
+def _other_model(pb: Problem, opti: ca.Opti, o: Sample, x0, S, jerk, h):
+    """Another model's shooting over the same motion from the same start (its static states are the
+    nominal's): (its node states, its interval function, their scale, its residual term)."""
+    N, n_act = pb.intervals, pb.plant.n_act
+    Fo = interval_function(o.plant, n_act, pb.substeps)
+    scale = np.maximum(np.abs(o.x_join - pb.plant.x_static), np.abs(pb.x_start - pb.plant.x_static))
+    scale = np.where(scale > 0, scale, 1.0) + 1e-3 * scale.max()
+    Xo = opti.variable(o.plant.n_x, N + 1)
+    X = ca.repmat(ca.DM(pb.plant.x_static), 1, N + 1) + ca.diag(ca.DM(scale)) @ Xo
+    opti.subject_to((X[:, 0] - x0) / ca.DM(scale) == 0)
+    xf = Fo.map(N)(X[:, :N], S[:, :N], jerk, ca.repmat(h, 1, N))
+    opti.subject_to(ca.vec((xf - X[:, 1:]) / ca.DM(scale)) == 0)
+    dx = X[:, N] - ca.DM(o.x_join)
+    return Xo, Fo, scale, 0.5 * ca.bilin(ca.DM(o.plant.W), dx, dx) / pb.energy_scale()
 
 
 def _start_constraints(pb: Problem, opti: ca.Opti, S, X, Xi, scale) -> None:

@@ -18,6 +18,8 @@ A goal file (TOML) holds:
   energy, for minimum-time goals);
 - ``[objective]``: weights of ``residual``, ``peak_tension``,
   ``tension_range``, ``time`` (docs/model.md, "Motion design");
+- ``[robust]``: ``frequency``, a relative error of the natural frequencies: the residual is then the
+  mean over the inner model and two with every frequency scaled by 1 -/+ it;
 - ``[inner]``: the model optimised on, ``basis`` and ``n`` of the condensed model;
 - ``[transcription]``: ``intervals`` (N, at most MAX_INTERVALS) and ``substeps``
   (RK4 steps per interval, at most MAX_SUBSTEPS): the size of the problem;
@@ -63,7 +65,11 @@ from .model_section import BASES, MAX_MODES
 from .profiles import Profile, profile_from_config
 
 TOP_KEYS = ("name", "description", "t_s", "free", "target", "start", "limits", "objective", "inner")
-TOP_KEYS += ("transcription", "solver", "free_start")
+TOP_KEYS += ("transcription", "solver", "free_start", "robust")
+#: robust.frequency: the relative error of every natural frequency the motion must also leave no ringing at;
+#: up to a third, where the sampled models' tilt and bounce bands would overlap (2.2 and 5.3 Hz on paper-swing)
+ROBUST_KEYS = {"frequency": 0.0}
+MAX_FREQUENCY_ERROR = 1 / 3
 LIMIT_KEYS = ("jerk", "acceleration", "velocity", "stroke", "tension", "residual")
 OBJECTIVES = ("residual", "peak_tension", "tension_range", "time")
 INNER_KEYS = {"basis": "enriched", "n": 1}
@@ -114,6 +120,7 @@ class Goal:
     substeps: int = 6
     solver: dict = field(default_factory=lambda: dict(SOLVER_KEYS))
     free_start: bool = False
+    robust: dict = field(default_factory=lambda: dict(ROBUST_KEYS))
 
 
 def _goals_dir():
@@ -157,6 +164,8 @@ def goal_from_dict(raw: Mapping, name: str = "goal") -> Goal:
     check_choice("inner.basis", inner["basis"], BASES)
     check_integer("inner.n", inner["n"], high=MAX_MODES)
     start, free_start = _start(raw)
+    robust = _section(raw, "robust", ROBUST_KEYS)
+    check_number("robust.frequency", robust["frequency"], low=0.0, high=MAX_FREQUENCY_ERROR)
     return Goal(
         name=check_string("name", raw.get("name", name)),
         description=check_string("description", raw.get("description", "")),
@@ -171,6 +180,7 @@ def goal_from_dict(raw: Mapping, name: str = "goal") -> Goal:
         substeps=check_integer("transcription.substeps", tr["substeps"], low=1, high=MAX_SUBSTEPS),
         solver=solver,
         free_start=free_start,
+        robust={"frequency": float(robust["frequency"])},
     )
 
 
