@@ -18,10 +18,13 @@ A goal file (TOML) holds:
   energy, for minimum-time goals);
 - ``[objective]``: weights of ``residual``, ``peak_tension``,
   ``tension_range``, ``time`` (docs/model.md, "Motion design");
+- ``[robust]``: ``frequency``, a relative error of the natural frequencies: the residual is then the
+  mean over the inner model and two with every frequency scaled by 1 -/+ it;
 - ``[inner]``: the model optimised on, ``basis`` and ``n`` of the condensed model;
 - ``[transcription]``: ``intervals`` (N, at most MAX_INTERVALS) and ``substeps``
   (RK4 steps per interval, at most MAX_SUBSTEPS): the size of the problem;
-- ``[solver]``: IPOPT's ``max_iter``, ``tol`` and ``hessian``.
+- ``[solver]``: IPOPT's ``max_iter``, ``tol`` and ``hessian``; ``refinements``, how many times an optimum
+  whose dense replay breaks a limit is re-solved before it is reported as failed.
 
 Examples
 --------
@@ -62,7 +65,11 @@ from .model_section import BASES, MAX_MODES
 from .profiles import Profile, profile_from_config
 
 TOP_KEYS = ("name", "description", "t_s", "free", "target", "start", "limits", "objective", "inner")
-TOP_KEYS += ("transcription", "solver", "free_start")
+TOP_KEYS += ("transcription", "solver", "free_start", "robust")
+#: robust.frequency: the relative error of every natural frequency the motion must also leave no ringing at;
+#: up to a third, where the sampled models' tilt and bounce bands would overlap (2.2 and 5.3 Hz on paper-swing)
+ROBUST_KEYS = {"frequency": 0.0}
+MAX_FREQUENCY_ERROR = 1 / 3
 LIMIT_KEYS = ("jerk", "acceleration", "velocity", "stroke", "tension", "residual")
 OBJECTIVES = ("residual", "peak_tension", "tension_range", "time")
 INNER_KEYS = {"basis": "enriched", "n": 1}
@@ -75,7 +82,11 @@ TRANSCRIPTION_KEYS = {"intervals": 40, "substeps": 6}
 MAX_INTERVALS, MAX_SUBSTEPS = 1000, 100
 #: IPOPT counts its iterations in a C int
 IPOPT_MAX_INT = 2**31 - 1
-SOLVER_KEYS = {"max_iter": 300, "tol": 1e-8, "hessian": "exact"}
+#: refinements: how many times an optimum whose dense replay breaks a limit is re-solved, with the limits at
+#: every substep and then tightened by the violation (measured: paper-swing-min-time needs 1 to 2)
+SOLVER_KEYS = {"max_iter": 300, "tol": 1e-8, "hessian": "exact", "refinements": 4}
+#: the most refinements: each is a whole IPOPT solve (44 s on paper-swing-min-time)
+MAX_REFINEMENTS = 20
 #: target and start motions: the steady, periodic kinds
 STEADY_KINDS = ("sine", "constant")
 
@@ -109,6 +120,7 @@ class Goal:
     substeps: int = 6
     solver: dict = field(default_factory=lambda: dict(SOLVER_KEYS))
     free_start: bool = False
+    robust: dict = field(default_factory=lambda: dict(ROBUST_KEYS))
 
 
 def _goals_dir():
@@ -146,11 +158,14 @@ def goal_from_dict(raw: Mapping, name: str = "goal") -> Goal:
     check_integer("solver.max_iter", solver["max_iter"], high=IPOPT_MAX_INT)
     check_number("solver.tol", solver["tol"], low=0.0, low_open=True)
     check_choice("solver.hessian", solver["hessian"], ("exact", "limited-memory"))
+    check_integer("solver.refinements", solver["refinements"], low=0, high=MAX_REFINEMENTS)
     tr = _section(raw, "transcription", TRANSCRIPTION_KEYS)
     inner = _section(raw, "inner", INNER_KEYS)
     check_choice("inner.basis", inner["basis"], BASES)
     check_integer("inner.n", inner["n"], high=MAX_MODES)
     start, free_start = _start(raw)
+    robust = _section(raw, "robust", ROBUST_KEYS)
+    check_number("robust.frequency", robust["frequency"], low=0.0, high=MAX_FREQUENCY_ERROR)
     return Goal(
         name=check_string("name", raw.get("name", name)),
         description=check_string("description", raw.get("description", "")),
@@ -165,6 +180,7 @@ def goal_from_dict(raw: Mapping, name: str = "goal") -> Goal:
         substeps=check_integer("transcription.substeps", tr["substeps"], low=1, high=MAX_SUBSTEPS),
         solver=solver,
         free_start=free_start,
+        robust={"frequency": float(robust["frequency"])},
     )
 
 

@@ -22,11 +22,11 @@ import casadi as ca
 import numpy as np
 
 from ..config.scenario import Scenario
-from ..core.condensed import condensation_data, condensed_functions, pose_indices
-from ..core.model import Model
-from ..core.reduced_ode import n_integrals
-from ..core.statics import StaticState, static_equilibrium
 from ..errors import CableswingError
+from .condensed import condensation_data, condensed_functions, pose_indices
+from .model import Model
+from .reduced_ode import n_integrals
+from .statics import StaticState, static_equilibrium
 
 #: relative distance of f * period from an integer below which the periodic orbit is refused as resonant
 RESONANCE = 1e-3
@@ -101,6 +101,14 @@ def condensed_plant(sc: Scenario, model: Model, l_static) -> Plant:
     W[:6, :6], W[6:, 6:] = 0.5 * (K + K.T), 0.5 * (M + M.T)
     state = tuple(model.pose_names) + tuple(f"{k}_dot" for k in model.pose_names)
     return Plant(ode, tension, force_fn, W, A, x_static, state, n_act)
+
+
+def motion_function(profiles: list) -> ca.Function:
+    """t -> (l, v, a) per actuator of a list of profiles."""
+    t = ca.SX.sym("t")
+    l = ca.vertcat(*[ca.SX(p.position(t)) for p in profiles])
+    v = ca.jacobian(l, t)
+    return ca.Function("motion", [t], [l, v, ca.jacobian(v, t)])
 
 
 def rest_statics(sc: Scenario, model: Model, l_act) -> StaticState:
