@@ -2,8 +2,9 @@
 
 Each is simulated once per process (:class:`Runs`, one per t_end: :func:`shared_runs`), so that both cases,
 run together by ``bench.py``, measure their errors against the same references: the **converged model**
-(enriched basis, n = 16, CVODES at rtol 1e-10, atol 1e-13) and each model's own tight run (the same model on
-CVODES at those tolerances).
+(measured: ``cableswing.analysis.converged``, the enriched basis refined in n and rtol until the tensions move
+less than 1 N, kept under a hash of the scenario, so a second benchmark run reads it) and each model's own
+tight run (the same model on CVODES at rtol 1e-10, atol 1e-13).
 """
 
 from __future__ import annotations
@@ -14,11 +15,14 @@ import numpy as np
 from bench_common import cached_model, run_fast
 
 from cableswing import Scenario, load_case
+from cableswing.analysis.converged import converged_reference
 from cableswing.core.model import Model
 
-#: the converged model and the tolerances of every reference run
-CONVERGED = {"basis": "enriched", "n": 16}
+#: the tolerances of each model's own tight run
 REFERENCE = {"rtol": 1e-10, "atol": 1e-13, "max_steps": 1_000_000}
+#: s: the converged reference's budget; undamped it stops at n = 8, where the cables' ringing keeps the
+#: tensions 4.6 N apart (docs/model.md section 12)
+REFERENCE_BUDGET_S = 1800.0
 #: the condensed model: the enriched basis at n = 1, whose static shape is exact at any n (the paper basis is
 #: 2 % too stiff and drifts kilonewtons out of phase)
 CONDENSED_MODEL = {"reduction": "condensed", "basis": "enriched", "n": 1}
@@ -55,7 +59,12 @@ class Runs:
         return self.cache[key]
 
     def converged(self, eta: float) -> np.ndarray:
-        return self.run({"eta": eta, **CONVERGED, **REFERENCE}, "converged", timed=False)["tension"]
+        if ("converged", eta) not in self.cache:
+            sc = scenario({"eta": eta}, self.t_end)
+            ref = converged_reference(sc, budget_s=REFERENCE_BUDGET_S, say=print)
+            self.cache["converged", eta] = ref.ds.tension.values
+            self.cache["converged record", eta] = ref.record()
+        return self.cache["converged", eta]
 
     def own_tight(self, changes: dict) -> np.ndarray:
         """The same model (basis, n, reduction, eta) on CVODES at the reference tolerances."""

@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Case 6 of ``make bench``, the targets table: each target run beside its baselines, in one process.
 
-Every error is the largest tension difference over the whole history and the cables, max |T - T_ref|, from
-the **converged model** (enriched basis, n = 16, CVODES at rtol 1e-10, atol 1e-13), which this case runs
-itself (``reference_runs``); the rows that are about the integrator alone are also held to their own model's
-tight run (the same model, CVODES at rtol 1e-10, atol 1e-13). Beside each row: "today", the run the target
-improves on (the runtime's default for that scenario: paper n = 10 on CVODES for the condensed rows, CVODES on
-the same model for the Radau rows), and scipy's Radau (exact Jacobian) and RK45 on the same equations
-(``scipy_baselines``, case 1's; the condensed model's equations for its rows). The Sobol' row and the
+Every error is the largest tension difference over the whole history and the cables, max |T - T_ref|, from the
+**converged model**, measured (``cableswing.analysis.converged``: the enriched basis refined in n and rtol until
+the tensions move less than 1 N; ``reference_runs``); the rows that are about the integrator alone are also held
+to their own model's tight run (the same model, CVODES at rtol 1e-10, atol 1e-13). Beside each row: "today", the
+run the target improves on (the runtime's default for that scenario: paper n = 10 on CVODES for the condensed
+rows, CVODES on the same model for the Radau rows), and scipy's Radau (exact Jacobian) and RK45 on the same
+equations (``scipy_baselines``, case 1's; the condensed model's equations for its rows). The Sobol' row and the
 gradient row come from ``benchmarks/study_bench.py`` and ``benchmarks/sensitivity_check.py``.
 
     .venv/bin/python benchmarks/targets.py [--quick] [--budget 300]
@@ -140,7 +140,7 @@ def run(args) -> dict:
     t_end = 2.0 if args.quick else 20.0
     budget = min(args.budget, 20.0 if args.quick else 300.0)
     runs = shared_runs(t_end, args.repeat)
-    say(f"\n[case 6] targets: converged references (enriched n=16, rtol 1e-10), t_end {t_end:g} s ...")
+    say(f"\n[case 6] targets: converged references (measured: n and rtol refined to 1 N), t_end {t_end:g} s ...")
     for eta in (1e-4, 0.0):
         tic = time.perf_counter()
         runs.converged(eta)
@@ -188,9 +188,9 @@ def report(res: dict) -> None:
     quick = " (quick: t_end shortened, not the targets' conditions)" if res["t_end"] < 20 else ""
     say(f"\n== case 6: the targets, t_end = {res['t_end']:g} s{quick} ==")
     say(
-        "error: max |T - T_ref| over time and cables [N], T_ref the converged model (enriched n = 16, rtol 1e-10, "
-        "atol 1e-13) or, where the target says 'own', the same model at rtol 1e-10; integration: the integrator "
-        "calls' wall time [s]; simulate: the whole call"
+        "error: max |T - T_ref| over time and cables [N], T_ref the measured converged model (the n and rtol "
+        "it reached are printed above) or, where the target says 'own', the same model at rtol 1e-10; integration: "
+        "the integrator calls' wall time [s]; simulate: the whole call"
     )
     say(
         f"{'run':34} {'integr. [s]':>11} {'simulate':>9} {'err conv':>9} {'err own':>8}  {'target':18} {'met':4}"

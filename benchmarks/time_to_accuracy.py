@@ -2,9 +2,9 @@
 """Case 7 of ``make bench``, time to accuracy on paper-swing: integration wall time against the tension error.
 
 Three models, paper basis n = 10, enriched basis n = 8 and the condensed model (enriched n = 1), on CVODES and
-on Radau, each at rtol 1e-4 .. 1e-9 (atol = 1e-3 rtol). Left: the error against the converged model (enriched
-n = 16, rtol 1e-10, run here: ``reference_runs``), what a user gets; right: against the same model at rtol
-1e-10, the integrator's own error.
+on Radau, each at rtol 1e-4 .. 1e-9 (atol = 1e-3 rtol). Left: the error against the converged model
+(measured: n and rtol refined until it moves less than 1 N, ``reference_runs``), what a user gets; right:
+against the same model at rtol 1e-10, the integrator's own error.
 
     .venv/bin/python benchmarks/time_to_accuracy.py [--quick] [--eta 1e-4] [--png FILE]
     make bench ARGS="--cases 7"                   # the same, within the benchmark suite
@@ -67,7 +67,7 @@ def plot(pts: list[dict], t_end: float, eta: float, png: Path, load: tuple) -> N
     fig, axes = plt.subplots(1, 2, figsize=(13, 5.5), sharex=True)
     colours = dict(zip(MODELS, ("tab:blue", "tab:orange", "tab:green")))
     for ax, against, title in (
-        (axes[0], "converged", "against the converged model (enriched n = 16, rtol 1e-10)"),
+        (axes[0], "converged", "against the measured converged model"),
         (axes[1], "own", "against the same model at rtol 1e-10 (integration error)"),
     ):
         for model in MODELS:
