@@ -58,7 +58,8 @@ ATOL_PER_RTOL = 1e-3
 #: cables' ringing keeps the pointwise tensions moving (paper-swing: 4.3 to 4.6 N between n = 12 and any of
 #: n = 1, 2, 3, 4, 6 and 8), and each level costs more: on CVODES at rtol 1e-9, 33 s at n = 4, 113 s at n = 8
 #: and 1029 s at n = 12 (2 shared cores), so undamped the default stops at n = 8 on a quiet machine; damped,
-#: the three shipped rigs climb to n = 24 within it. `make references` gives the demo's 900 s.
+#: the long-rope rigs reach n = 16 or 24 within it (n = 24 takes 50 to 500 s with its library compiled or not,
+#: the machine quiet or loaded), and paper-swing converges at n = 8. `make references` gives the demo's 900 s.
 BUDGET_S = 300.0
 #: a level's wall time per doubling of n (with rtol tightened as the ladder does), to predict the next: measured
 #: 1.5 to 3.5 damped on the three shipped rigs and up to 9 undamped (paper-swing, n = 8 to 12), so a level is
