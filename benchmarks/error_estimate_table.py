@@ -10,6 +10,7 @@ and what the reference reached (n, rtol, its last change, converged or not).
 
     .venv/bin/python benchmarks/error_estimate_table.py                      # all rigs, about an hour
     .venv/bin/python benchmarks/error_estimate_table.py --cases paper-swing --etas 1e-4
+    .venv/bin/python benchmarks/error_estimate_table.py --models "condensed (enriched n=1)"   # those rows again
 """
 
 from __future__ import annotations
@@ -76,14 +77,26 @@ def main() -> None:
     ap.add_argument("--cases", default=",".join(CASES))
     ap.add_argument("--etas", default="1e-4,0")
     ap.add_argument("--out", type=Path, default=OUT)
+    ap.add_argument(
+        "--models", help=f"comma-separated rows to run again, replacing theirs in --out: {', '.join(MODELS)}"
+    )
     # the reference climbs the whole ladder here (to n = 24), where a user's default budget stops it earlier
     ap.add_argument("--budget", type=float, default=3600.0, help="s: the converged reference's budget")
     args = ap.parse_args()
-    tables = []
+    models = MODELS
+    if args.models:
+        models = {k: MODELS[k] for k in args.models.split(",")}  # a KeyError names a row that does not exist
+    tables = json.loads(args.out.read_text())["tables"] if args.models else []
     for case in args.cases.split(","):
         for eta in (float(e) for e in args.etas.split(",")):
-            table = rig_table(case, eta, MODELS, args.budget)
-            tables.append(table)
+            table = rig_table(case, eta, models, args.budget)
+            old = next((t for t in tables if (t["case"], t["eta_s"]) == (case, eta)), None)
+            if old is None:
+                tables.append(table)
+                continue
+            rows = {r["model"]: r for r in old["rows"]}
+            rows.update({r["model"]: r for r in table["rows"]})
+            old["rows"] = [rows[k] for k in MODELS if k in rows]
             print(f"  reference: {converged_description(table['reference'])}")
             record = {"command": "benchmarks/error_estimate_table.py", "tables": tables}
             args.out.write_text(json.dumps(record, indent=1))  # after each rig: a stopped run keeps what it measured

@@ -503,7 +503,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--estimate-error",
         action="store_true",
-        help="also run a refined companion (enriched, full, 2n, or 2 from the paper basis, rtol / 10): "
+        help="also run a refined companion (enriched, full, 2n; 2 from the paper basis, n if condensed; rtol / 10): "
         "error_estimate_N in the summary and result.nc",
     )
     s.set_defaults(func=cmd_simulate)

@@ -29,7 +29,7 @@ def test_the_companion_is_finer_in_every_respect():
     c = companion_scenario(sc.replace(basis="enriched", n=3))
     assert (c.model.basis, c.model.n) == ("enriched", 6)
     c = companion_scenario(sc.replace(basis="enriched", n=1, reduction="condensed"))
-    assert (c.model.n, c.model.reduction) == (2, "none")
+    assert (c.model.n, c.model.reduction) == (1, "none")
 
 
 @pytest.mark.parametrize(

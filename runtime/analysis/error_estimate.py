@@ -3,11 +3,12 @@
 The companion is the same scenario on a model that is better in every respect the run's may lack: the
 enriched basis (which holds the cables' static shape at any n), the full model (no condensation), twice
 the modes of an enriched run (2 for a paper-basis run, which the enriched basis betters by orders of
-magnitude at any n), and a tenfold tighter rtol and atol. The estimate is max |T - T_companion| over
+magnitude at any n; the run's own n for a condensed run, whose condensation dwarfs the modes' error), and
+a tenfold tighter rtol and atol. The estimate is max |T - T_companion| over
 time and cables: the run's own error less the companion's, so within a factor of 2 of the true error
 whenever the companion is at least three times closer to the converged tensions than the run. Measured
 against the measured converged reference (analysis/converged.py; benchmarks/error_estimate_table.json, the
-table of docs/model.md section 12), it is 0.42 to 1.02 times the true error on the paper's rig and on two
+table of docs/model.md section 12), it is 0.42 to 1.18 times the true error on the paper's rig and on two
 long-rope rigs, for paper n = 10, the default model, the condensed model and enriched n = 4, damped and
 undamped; low, not high, where doubling n gains less than a factor of three (n = 4 on the long ropes).
 
@@ -18,7 +19,7 @@ Examples
 >>> companion_scenario(sc).model_description()["model"], companion_scenario(sc).solver.rtol
 ('m4s3-enriched-n2-linear', 1e-07)
 >>> companion_scenario(sc.replace(basis="enriched", n=1, reduction="condensed")).model.n
-2
+1
 """
 
 from __future__ import annotations
@@ -39,19 +40,22 @@ COMPANION_NS = (*range(1, 13), 16, 24, 32)
 
 
 def companion_n(sc: Scenario) -> int | None:
-    """The companion's enriched n: the smallest generated n of at least twice the run's (enriched basis and full
-    model; 2 at least), or 2 for a paper-basis run, whose error the enriched basis at n = 2 betters by orders of
-    magnitude on every shipped rig (paper n = 10: 2.5 to 4 kN; enriched n = 2: 0.5 to 60 N) at a fraction of
-    the cost where the cables ring undamped (the companion at n = 5 cost 8 times paper-swing's paper n = 10
-    run); failing that, the largest generated n above the run's. None when no generated n is finer."""
+    """The companion's enriched n: the run's own for a condensed run; 2 for a paper-basis run, whose error the
+    enriched basis at n = 2 betters by orders of magnitude on every shipped rig (paper n = 10: 2.5 to 4 kN;
+    enriched n = 2: 0.5 to 60 N) at a fraction of the cost where the cables ring undamped (a companion at n = 5
+    cost 8 times paper-swing's paper n = 10 run); else the smallest generated n of at least twice the run's,
+    or failing that the largest generated n above it. None when no such model is generated."""
     m = sc.model
-    want = max(2, 2 * m.n) if m.reduction == "condensed" or m.basis == "enriched" else 2
-    finer = [n for n in COMPANION_NS if model_available(n, "enriched", m.constraint, m.sheaves)]
-    finer = [n for n in finer if n > m.n or m.basis != "enriched" or m.reduction == "condensed"]
-    above = [n for n in finer if n >= want]
-    if above:
-        return above[0]
-    return finer[-1] if finer else None
+    if m.reduction == "condensed":
+        # the full model at the run's own n: the condensation's error dwarfs the modes' (enriched n = 1: 1.9
+        # against 0.9 N on paper-swing, 73 against 42 N and 1131 against 245 N on the long ropes), and a
+        # companion at 2n cost up to 3.4 condensed runs where the cables ring undamped
+        return m.n if model_available(m.n, "enriched", m.constraint, m.sheaves) else None
+    generated = [n for n in COMPANION_NS if model_available(n, "enriched", m.constraint, m.sheaves)]
+    if m.basis != "enriched":
+        return next((n for n in generated if n >= 2), None)
+    finer = [n for n in generated if n > m.n]
+    return next((n for n in finer if n >= 2 * m.n), finer[-1] if finer else None)
 
 
 def companion_scenario(sc: Scenario) -> Scenario:
