@@ -31,18 +31,16 @@ import sys
 from contextlib import contextmanager
 from pathlib import Path
 
-import numpy as np
-
 from . import interrupts
 from .analysis.amplitude_sweep import amplitude_study, first_departure
 from .analysis.condensation_check import REFERENCES, THRESHOLD_N
 from .analysis.condensed_validity import validity_text
-from .analysis.converged import BUDGET_S, TOLERANCE_N, converged_description, converged_reference, ship_reference
+from .analysis.converged import BUDGET_S, TOLERANCE_N, converged_reference, ship_reference
 from .analysis.convergence_sweep import convergence_study
-from .analysis.error_estimate import estimate_text
 from .analysis.global_sensitivity import PLOT_FILE, RESULT_FILE
 from .analysis.modes import to_dict as modes_to_dict
 from .analysis.sweep_runs import to_json
+from .cli_text import fmt_kn, model_text, print_converged, print_study, print_summary, say
 from .config.cases import list_cases, load_case, load_scenario
 from .config.checks import ScenarioError
 from .config.goals import list_goals
@@ -60,7 +58,7 @@ from .io.analysis_figures import (
 from .io.result_folder import result_folder
 from .io.results import write_netcdf
 from .optimization import Optimization
-from .simulation import Result, Simulation
+from .simulation import Simulation
 from .study import Study
 
 log = logging.getLogger("cableswing")
@@ -85,75 +83,20 @@ def _unintegrated_scenario(args) -> Scenario:
             raise exc from None
 
 
-def _fmt_kn(xs) -> str:
-    return " ".join(f"{x / 1e3:8.3f}" for x in xs)
-
-
-def _print_summary(sc: Scenario, res: Result) -> None:
-    s = res.summary()
-    ran = f"{s['method']} on {s['integrator']} ({s['integrator_choice']})"
-    print(f"{sc.name}: {s['model']}, {ran}: {s['n_steps']} steps, {s['solve_wall_s']:.2f} s integration")
-    print("cable              " + " ".join(f"{i:8d}" for i in range(1, len(s["tension_min_N"]) + 1)))
-    print("static tension kN  " + _fmt_kn(s["static_tension_N"]))
-    print("min tension kN     " + _fmt_kn(s["tension_min_N"]))
-    print("max tension kN     " + _fmt_kn(s["tension_max_N"]))
-    if "rope_tension_max_N" in s:
-        print("max rope tension kN" + _fmt_kn(s["rope_tension_max_N"]))
-        print("  at s m           " + " ".join(f"{x:8.3f}" for x in s["rope_tension_max_station_m"]))
-    if "safety_factor_dynamic" in s:
-        print("safety factor      " + " ".join(f"{x:8.3f}" for x in s["safety_factor_dynamic"]))
-    if s["condensed_validity"]:
-        print(f"condensed model: {validity_text(s['condensed_validity'])}")
-    if s["error_estimate"]:
-        print(estimate_text(s["error_estimate"]))
-    for w in s["warnings"]:
-        print(f"WARNING: {w}")
-    print(
-        f"peak roll {s['peak_roll_deg']:.3f} deg, peak pitch {s['peak_pitch_deg']:.3f} deg; "
-        f"energy balance error {s['energy_balance']['relative']:.2e} of the work and energy variations"
-    )
-
-
 def cmd_simulate(args) -> int:
     sc = _scenario(args)
     out = Path(args.out or sc.output.dir)
     with result_folder(out) as tmp:  # checked and locked before the work, swapped in whole after it
         sim = Simulation(sc)
         res = sim.run(progress=True, estimate_error=args.estimate_error)
-        converged = _converged_run(sim) if args.compare_converged else None
+        converged = sim.converged(say=say) if args.compare_converged else None
         names = [p.name for p in res.write(tmp, plots=not args.no_plots and sc.output.plots, converged=converged)]
-    _print_summary(sc, res)
+    print_summary(sc, res)
     if converged is not None:
-        _print_converged(res, converged)
+        print_converged(res, converged)
     for name in names:
         print(f"wrote {out / name}")
     return 0
-
-
-def _converged_run(sim: Simulation) -> Result:
-    say = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
-    return sim.converged(say=say)
-
-
-def _print_converged(res: Result, converged: Result) -> None:
-    d = res.compare(converged)["tension"]
-    record = json.loads(converged.ds.attrs["converged_reference"])
-    levels = ", ".join(f"n = {lv['n']} in {lv['wall_s']:.1f} s" for lv in record["levels"])
-    print(f"converged model: {converged_description(record)} (levels run: {levels})")
-    print(
-        f"against the converged model ({converged.label()}): "
-        f"max pointwise tension difference {d['max_N']:.4g} N ({d['relative_to_peak']:.2%} of the peak tension), "
-        f"cable {d['cable']} at t = {d['time_s']:.4g} s"
-    )
-
-
-def _model_text(d: dict) -> str:
-    """A model description (Scenario.model_description) on one line."""
-    return (
-        f"{d['model']} (basis {d['basis']}, n = {d['n']}, constraint {d['constraint']}, reduction {d['reduction']}), "
-        f"{d['method'].upper()} on {d['integrator']} ({d['integrator_choice']}) "
-        f"at rtol {d['rtol']:g}, atol {d['atol']:g}"
-    )
 
 
 def cmd_statics(args) -> int:
@@ -276,33 +219,6 @@ def cmd_converge(args) -> int:
     return 0
 
 
-def _print_study(ds) -> None:
-    a = json.loads(ds.attrs["analysis"])
-    failed = np.flatnonzero(ds.status.values == 2)
-    print(
-        f"{ds.attrs['method']} study: {ds.sizes['run']} runs, {failed.size} failed; "
-        f"{ds.attrs['wall_s']:.1f} s on {ds.attrs['backend']} ({ds.attrs['runs_per_s']:.2f} runs/s)"
-    )
-    for row in failed[:5]:
-        print(f"  run {row} failed: {ds.reason.values[row]}")
-    if a.get("note"):
-        print(f"analysis: {a['note']}")
-    names = ("S1", "ST") if ds.attrs["method"] == "sobol" else ("mu_star", "sigma")
-    if names[0] not in ds:
-        return
-    for out in ds.output.values:
-        print(f"{out} [{ds.unit.sel(output=out).values}]")
-        for par in ds.parameter.values:
-            vals = "  ".join(f"{n} {_index_text(ds, n, out, par)}" for n in names)
-            print(f"  {par:24s} {vals}")
-
-
-def _index_text(ds, name: str, out: str, par: str) -> str:
-    value = f"{float(ds[name].sel(output=out, parameter=par)):10.4g}"
-    conf = f"{name}_conf"
-    return value + (f" +- {float(ds[conf].sel(output=out, parameter=par)):8.2g}" if conf in ds else "")
-
-
 def cmd_study(args) -> int:
     sc = _scenario(args)
     out = Path(args.out or f"{sc.output.dir}-{args.method}")
@@ -316,9 +232,9 @@ def cmd_study(args) -> int:
             file=sys.stderr,
         )
         return 130
-    _print_study(ds)
+    print_study(ds)
     if "model" in ds.attrs:
-        print(f"model: {_model_text(json.loads(ds.attrs['model']))}")
+        print(f"model: {model_text(json.loads(ds.attrs['model']))}")
     for name in (RESULT_FILE, PLOT_FILE):
         if (out / name).exists():
             print(f"wrote {out / name}")
@@ -359,7 +275,7 @@ def cmd_sensitivity(args) -> int:
         f"{sc.name}: exact derivatives ({args.mode} sensitivities through CVODES), "
         f"{res.wall_s['derivatives_s']:.1f} s for the derivatives"
     )
-    print(f"model: {_model_text(res.model)}")
+    print(f"model: {model_text(res.model)}")
     print(f"{'output':22s} {'value':>12s}  " + " ".join(f"{p:>12s}" for p in res.parameters))
     for i, name in enumerate(res.outputs):
         print(
@@ -378,7 +294,7 @@ def cmd_condensation_check(args) -> int:
         return 0
     for key in ("condensed", "full"):
         r = res[key]
-        print(f"{key:9s}: {_model_text(r)}; {r['solve_wall_s']:.3f} s integration")
+        print(f"{key:9s}: {model_text(r)}; {r['solve_wall_s']:.3f} s integration")
     d, pose = res["tension"], res["pose"]
     print(
         f"max tension difference {d['max_N']:.4g} N ({d['relative_to_peak']:.2e} of the peak tension), "
@@ -396,7 +312,6 @@ def cmd_condensation_check(args) -> int:
 
 def cmd_reference(args) -> int:
     sc = _scenario(args)
-    say = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
     ref = converged_reference(sc, args.tolerance, say, cache=not args.rerun, budget_s=args.budget)
     if args.into:
         print(f"wrote {ship_reference(ref, sc, args.into)}", file=sys.stderr)
@@ -442,8 +357,8 @@ def cmd_optimize(args) -> int:
     print(f"residual oscillation energy {rep['residual_energy_J']:.3e} J (start gap {rep['start_gap_energy_J']:.3e} J)")
     r = rep["replay"]
     print("cable              " + " ".join(f"{i:8d}" for i in range(1, len(r["tension_min_N"]) + 1)))
-    print("min tension kN     " + _fmt_kn(r["tension_min_N"]))
-    print("max tension kN     " + _fmt_kn(r["tension_max_N"]))
+    print("min tension kN     " + fmt_kn(r["tension_min_N"]))
+    print("max tension kN     " + fmt_kn(r["tension_max_N"]))
     print(f"wrote {out} (optimized.toml replays it: cableswing simulate {out / 'optimized.toml'})")
     return 0
 

@@ -35,7 +35,7 @@ LAYERS = [
     ("cableswing.core",),
     ("cableswing.analysis",),
     ("cableswing.simulation", "cableswing.study", "cableswing.optimization"),
-    ("cableswing.cli", "cableswing.__main__"),
+    ("cableswing.cli", "cableswing.cli_text", "cableswing.__main__"),
 ]
 
 
