@@ -5,6 +5,10 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 # the runtime alone, what `make demo` needs: no test tools, no SymPy, no study backends (see `demo`)
 RUNTIME_STAMP := $(VENV)/.runtime-stamp
+# what the demo imports, imported once at install so that Python byte-compiles it then: pip's own byte-compiling
+# would compile every module of every package, and without either the demo's first run compiles these itself
+DEMO_IMPORTS := cableswing.cli, cableswing.io.result_figures, cableswing.io.comparison_figures, matplotlib.figure, \
+	matplotlib.backends.backend_agg, h5netcdf, tqdm, PIL.PngImagePlugin
 OUT    ?= results/paper-swing
 
 .PHONY: venv model references test fuzz demo bench clean
@@ -20,6 +24,7 @@ venv: $(STAMP)
 $(RUNTIME_STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	[ $(STAMP) -nt pyproject.toml ] || $(PY) -m pip install --quiet --no-compile -e .
+	$(PY) -c "import $(DEMO_IMPORTS)"
 	touch $(RUNTIME_STAMP)
 
 ## regenerate generated/ (SymPy stage); ARGS="--n 10 --sheaves 1,1" for other models
@@ -44,7 +49,7 @@ fuzz: $(STAMP)
 	$(PY) -m pytest -q tests/test_fuzz_inputs.py --hypothesis-profile=fuzz --hypothesis-show-statistics
 
 ## the paper's swing case beside the converged model: result files, plots (tensions_vs_converged.png) and a summary in $(OUT)
-## (only the runtime's own dependencies installed, without byte-compiling them: Python compiles what it imports)
+## (only the runtime's own dependencies installed, and of them byte-compiled only what the demo imports)
 demo: $(RUNTIME_STAMP)
 	$(VENV)/bin/cableswing simulate --case paper-swing --compare-converged --out $(OUT)
 

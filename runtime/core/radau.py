@@ -13,7 +13,7 @@ The library holds three parts, each CasADi-generated or hand-written C,
 each compiled once into an object file cached by a hash of its source, the
 compiler, the flags and the CasADi version (as runtime/compiled.py does), and
 linked into one shared library: the model's reduced ODE and its Jacobian,
-functions of (x, l, v, a, p) (0.7 MB of C for n = 10, compiled once per
+functions of (x, l, v, a, p) (0.76 MB of C for paper n = 10, compiled once per
 model); the actuation profile t -> (l, v, a) (a few lines, once per profile);
 radau5.c. One C call integrates a whole segment over its output grid, with no
 Python in between. Where the model's functions have an SX form (the condensed
@@ -39,6 +39,7 @@ import os
 import subprocess
 import tempfile
 import time as _time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import casadi as ca
@@ -129,7 +130,11 @@ def model_functions(model: Model) -> tuple[ca.Function, ca.Function]:
     fns = reduced_functions(model, compiled=False)
     ode, jx = fns["reduced_ode"], fns["reduced_ode_jac_x"]
     X = ode.mx_in()
-    return ode, ca.Function("reduced_ode_jac", X, [jx(*X, ode(*X))])
+    # CasADi's Jacobian takes the nominal output xdot as an input; where it does not use it (the models
+    # generated so far), a zero keeps the right-hand side out of the Jacobian's C: paper n = 10, 751 -> 657 kB
+    used = jx.sparsity_jac(jx.n_in() - 1, 0).nnz() > 0
+    xdot = ode(*X) if used else ca.MX.zeros(ode.sparsity_out(0))
+    return ode, ca.Function("reduced_ode_jac", X, [jx(*X, xdot)])
 
 
 def _generate(unit: str, functions: dict[str, ca.Function]) -> str:
@@ -224,23 +229,31 @@ def _compiler() -> tuple[str, str]:
     return cc
 
 
-def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -> Path:
+def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -> tuple[Path]:
     """The model's part of the library (radau_ode, radau_jac) as a cached object file: compiled once per
-    model, however many actuation profiles it is linked with (n = 10: 0.7 MB of C, several seconds)."""
+    model, however many actuation profiles it is linked with.
+
+    radau5.c compiles beside it, in a second compiler process (paper n = 10: the model's 756 kB of C take
+    about 13 s of CPU at -O1, radau5.c 2.1 s at -O3). The model is one unit: its right-hand side and Jacobian
+    share their subfunctions, and compiled apart they took 4.6 + 10.0 s."""
     cc = _compiler()
-    return _cached_object(
-        _generate("radau_model", {"radau_ode": ode, "radau_jac": jac}), GEN_FLAGS, f"{name}_radau_model", cc, progress
-    )
+    jobs = [
+        (_generate("radau_model", {"radau_ode": ode, "radau_jac": jac}), GEN_FLAGS, f"{name}_radau_model"),
+        (C_SOURCE.read_text(), RADAU_FLAGS, "radau5"),  # shared by every model: cached once per machine
+    ]
+    with ThreadPoolExecutor(max_workers=min(len(jobs), os.cpu_count() or 1)) as pool:
+        objs = list(pool.map(lambda job: _cached_object(*job, cc, progress), jobs))
+    return (objs[0],)
 
 
 def compile_integrator(
-    model_obj: Path, act: ca.Function, n_x: int, n_p: int, parameters: ca.Function | None = None
+    model_objs: tuple[Path, ...], act: ca.Function, n_x: int, n_p: int, parameters: ca.Function | None = None
 ) -> ctypes.CDLL:
     """radau5.c, the model's object file and the actuation profile, linked into one library (cached), loaded.
 
     Parameters
     ----------
-    model_obj : Path
+    model_objs : tuple of Path
         From :func:`model_object`: radau_ode and radau_jac, functions of (x, l, v, a, k). x must be
         (q, qd, w) with q' = qd and w' independent of w: radau5.c condenses its linear systems on that.
     act : casadi.Function
@@ -257,12 +270,12 @@ def compile_integrator(
     """
     cc = _compiler()
     objs = [
-        model_obj,
+        *model_objs,
         _cached_object(_generate("radau_actuation", {"radau_act": act}), GEN_FLAGS, "radau_act", cc),
         _cached_object(C_SOURCE.read_text(), RADAU_FLAGS, "radau5", cc),
     ]
     key = hashlib.sha256("\0".join(o.name for o in objs).encode()).hexdigest()
-    path = cache_dir() / f"{model_obj.name.split('-')[0]}-{key[:20]}.so"
+    path = cache_dir() / f"{model_objs[0].name.split('-')[0]}-{key[:20]}.so"
     if not digest_ok(path):
         _run_cc([cc[0], "-shared", *map(str, objs), "-o", "{out}", "-lm"], None, path, cc[0])
     lib = _load(path)
