@@ -2,8 +2,10 @@
 
 The public API. A scenario (:func:`load_case`, :func:`load_scenario`,
 changed with :meth:`Scenario.replace`) goes into a :class:`Simulation`
-(statics, modes, integration, sensitivities) or a :class:`Study` (global
-sensitivity indices); results save and plot themselves.
+(statics, modes, integration, sensitivities), a :class:`Study` (global
+sensitivity indices), an :class:`AmplitudeStudy` or :class:`ConvergenceStudy`
+(sweeps) or an :class:`Optimization` (motion design); results save and plot
+themselves.
 
 Examples
 --------
@@ -16,7 +18,7 @@ Examples
 
 The runtime in layers, each importing only those below it (checked by tests/test_layers.py):
 ``settings`` < ``config`` < ``io`` < ``core`` < ``analysis`` < the drivers
-(``simulation``, ``study``) < ``cli``; ``modeling`` (SymPy) writes ``generated``,
+(``simulation``, ``study``, ``optimization``, ``sweeps``) < ``cli``; ``modeling`` (SymPy) writes ``generated``,
 which the runtime reads.
 """
 
@@ -58,6 +60,10 @@ _EXPORTS = {
     "Optimization": "optimization",
     "OptimizationResult": "optimization",
     "OptimizationError": "analysis.motion_ocp",
+    "AmplitudeStudy": "sweeps",
+    "AmplitudeStudyResult": "sweeps",
+    "ConvergenceStudy": "sweeps",
+    "ConvergenceStudyResult": "sweeps",
     "list_goals": "config.goals",
     "load_goal": "config.goals",
 }
@@ -95,3 +101,4 @@ if TYPE_CHECKING:
     from .optimization import Optimization, OptimizationResult
     from .simulation import Result, Simulation, StaticsResult
     from .study import Study
+    from .sweeps import AmplitudeStudy, AmplitudeStudyResult, ConvergenceStudy, ConvergenceStudyResult

@@ -32,34 +32,29 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from . import interrupts
-from .analysis.amplitude_sweep import amplitude_study, first_departure
+from .analysis.amplitude_sweep import AMPLITUDES
 from .analysis.condensation_check import REFERENCES, THRESHOLD_N
 from .analysis.condensed_validity import validity_text
 from .analysis.converged import BUDGET_S, TOLERANCE_N, converged_reference, ship_reference
-from .analysis.convergence_sweep import convergence_study
+from .analysis.convergence_sweep import MODES
 from .analysis.global_sensitivity import PLOT_FILE, RESULT_FILE
 from .analysis.modes import to_dict as modes_to_dict
-from .analysis.sweep_runs import to_json
 from .cli_text import fmt_kn, model_text, print_converged, print_study, print_summary, say
 from .config.cases import list_cases, load_case, load_scenario
 from .config.checks import ScenarioError
 from .config.goals import list_goals
+from .config.model_section import BASES
 from .config.overrides import parse_overrides
 from .config.scenario import Scenario
 from .core.result_dataset import UNITS
 from .errors import CableswingError
-from .io.analysis_figures import (
-    plot_amplitude_study,
-    plot_convergence_errors,
-    plot_convergence_histories,
-    plot_elasticities,
-    plot_modes,
-)
+from .io.analysis_figures import plot_elasticities, plot_modes
 from .io.result_folder import result_folder
 from .io.results import write_netcdf
 from .optimization import Optimization
 from .simulation import Simulation
 from .study import Study
+from .sweeps import AmplitudeStudy, ConvergenceStudy
 
 log = logging.getLogger("cableswing")
 
@@ -172,49 +167,34 @@ def _ints(option: str, text: str) -> list[int]:
 
 def cmd_amplitude_study(args) -> int:
     sc = _scenario(args)
-    amplitudes = _floats("--amplitudes", args.amplitudes)
-    out = Path(args.out or f"results/{sc.name}-amplitude")
+    study = AmplitudeStudy(sc, _floats("--amplitudes", args.amplitudes), key="--amplitudes", overrides=args.set or [])
+    out = Path(args.out or study.folder)
     with _folder(out) as tmp:
-        rows = amplitude_study(sc, amplitudes, progress=None if args.json else print, key="--amplitudes")
-        png = plot_amplitude_study(rows, tmp / "amplitude_study.png")
-        measures = rows[0].get("relative_difference", {}) if rows else {}
-        res = {
-            "rows": rows,
-            "first_amplitude_over_1_percent": {k: first_departure(rows, k) for k in measures},
-            "overrides": args.set or [],
-        }
-        (tmp / "amplitude_study.json").write_text(to_json(res))
+        res = study.run(progress=None if args.json else print)
+        files = res.write(tmp)
     if args.json:
-        print(to_json(res))
+        print(res.to_json())
     else:
-        for k, v in res["first_amplitude_over_1_percent"].items():
+        for k, v in res.first_departures().items():
             print(f"{k}: first over 1 % at amplitude {v if v is not None else 'none in the sweep'} m")
-        print(f"wrote {out / png.name}, {out / 'amplitude_study.json'}")
+        print("wrote " + ", ".join(str(out / f.name) for f in files))
     return 0
 
 
 def cmd_converge(args) -> int:
     sc = _scenario(args)
     ns, bases = _ints("--modes", args.modes), args.basis.split(",")
-    out = Path(args.out or f"results/{sc.name}-converge")
+    study = ConvergenceStudy(
+        sc, ns, bases, simulate=not args.no_simulate, keys=("--modes", "--basis"), overrides=args.set or []
+    )
+    out = Path(args.out or study.folder)
     with _folder(out) as tmp:
-        study = convergence_study(
-            sc,
-            ns,
-            bases,
-            simulate_runs=not args.no_simulate,
-            progress=None if args.json else print,
-            keys=("--modes", "--basis"),
-        )
-        files = [plot_convergence_errors(study, tmp / "convergence_errors.png")]
-        if not args.no_simulate:
-            files.append(plot_convergence_histories(study, tmp / "convergence_histories.png"))
-        study["overrides"] = args.set or []
-        (tmp / "convergence.json").write_text(to_json(study))
+        res = study.run(progress=None if args.json else print)
+        files = res.write(tmp)
     if args.json:
-        print(to_json(study))
+        print(res.to_json())
     else:
-        for f in (*files, tmp / "convergence.json"):
+        for f in files:
             print(f"wrote {out / f.name}")
     return 0
 
@@ -445,7 +425,7 @@ def parser() -> argparse.ArgumentParser:
         "linear vs exact constraints over growing actuator amplitude (DAE)",
         "folder for amplitude_study.png and .json",
     )
-    s.add_argument("--amplitudes", default="0.05,0.1,0.2,0.3,0.4,0.5,0.6,0.8,1.0", help="m, comma-separated")
+    s.add_argument("--amplitudes", default=",".join(map(str, AMPLITUDES)), help="m, comma-separated")
     s = _analysis(
         sub,
         "converge",
@@ -453,8 +433,8 @@ def parser() -> argparse.ArgumentParser:
         "convergence in the number of modes: runs, frequencies, stretch",
         "folder for the plots and convergence.json",
     )
-    s.add_argument("--modes", default="1,2,4,6,8,10,12,16", help="n values, comma-separated")
-    s.add_argument("--basis", default="paper,enriched", help="paper, enriched or both")
+    s.add_argument("--modes", default=",".join(map(str, MODES)), help="n values, comma-separated")
+    s.add_argument("--basis", default=",".join(BASES), help="paper, enriched or both")
     s.add_argument("--no-simulate", action="store_true", help="frequencies and stretch only, no time runs")
     s = sub.add_parser("study", help="global sensitivity (Sobol' or Morris) over parameter ranges")
     _common(s)

@@ -2,7 +2,7 @@
 
 Layers, bottom first (a module may import its own layer and those below):
 
-    settings, errors, interrupts < config < io < core < analysis < simulation, study < cli
+    settings, errors, interrupts < config < io < core < analysis < simulation, study, optimization, sweeps < cli
 
 ``cableswing.generated`` (the conventions of the generated folder) is below
 them all; ``cableswing.modeling`` (SymPy) may import only itself and
@@ -34,7 +34,7 @@ LAYERS = [
     ("cableswing.io",),
     ("cableswing.core",),
     ("cableswing.analysis",),
-    ("cableswing.simulation", "cableswing.study", "cableswing.optimization"),
+    ("cableswing.simulation", "cableswing.study", "cableswing.optimization", "cableswing.sweeps"),
     ("cableswing.cli", "cableswing.cli_text", "cableswing.__main__"),
 ]
 

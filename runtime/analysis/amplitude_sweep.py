@@ -18,18 +18,27 @@ from .sweep_runs import (
     run_one,
 )
 
+#: m: the actuator amplitudes swept when none are given
+AMPLITUDES = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0)
+
+
+def check_amplitude_study(sc: Scenario, amplitudes, key: str = "amplitudes") -> list[float]:
+    """The amplitudes (m, finite, > 0, none twice), checked with the scenario before any run."""
+    amplitudes = check_sweep_values(key, amplitudes, lambda k, v: check_number(k, v, low=0.0, low_open=True))
+    check_not_condensed(sc, "the amplitude study compares the linear and the exact constraints")
+    sc.replace(amplitude=amplitudes[0])  # refused here, before any run, if no actuator has an amplitude
+    return amplitudes
+
 
 def amplitude_study(sc: Scenario, amplitudes, progress=print, key: str = "amplitudes") -> list[dict]:
     """paper-swing-like runs at each actuator amplitude with the linear and the exact constraints.
 
     Both variants use the DAE path (the exact one has no ODE reduction; the
-    same integrator for both keeps the comparison fair). The amplitudes (m,
-    finite, > 0) and the scenario are checked before any run; a study in
-    which every run fails raises :class:`~cableswing.analysis.sweep_runs.SweepError`.
+    same integrator for both keeps the comparison fair). The amplitudes and
+    the scenario are checked before any run (:func:`check_amplitude_study`); a
+    study in which every run fails raises :class:`~cableswing.analysis.sweep_runs.SweepError`.
     """
-    amplitudes = check_sweep_values(key, amplitudes, lambda k, v: check_number(k, v, low=0.0, low_open=True))
-    check_not_condensed(sc, "the amplitude study compares the linear and the exact constraints")
-    sc.replace(amplitude=amplitudes[0])  # refused here, before any run, if no actuator has an amplitude
+    amplitudes = check_amplitude_study(sc, amplitudes, key)
     rows, all_runs = [], []
     for amp in amplitudes:
         runs = {c: run_one(sc, amplitude=float(amp), solver="dae", constraint=c) for c in ("linear", "exact")}
@@ -59,6 +68,12 @@ def _amplitude_line(row: dict) -> str:
         f"max {d['tension_max']:.2e}, min {d['tension_min']:.2e}, peak roll {d['peak_roll']:.2e}, "
         f"pointwise tension {d['tension_pointwise']:.2e}"
     )
+
+
+def first_departures(rows: list[dict], limit: float = 0.01) -> dict[str, float | None]:
+    """Each measure's :func:`first_departure` (the measures of the first row that ran)."""
+    measures = rows[0].get("relative_difference", {}) if rows else {}
+    return {k: first_departure(rows, k, limit) for k in measures}
 
 
 def first_departure(rows: list[dict], measure: str, limit: float = 0.01) -> float | None:

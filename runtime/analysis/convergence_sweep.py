@@ -92,6 +92,21 @@ def convergence_point(sc: Scenario, n: int, basis: str) -> dict:
     }
 
 
+#: the numbers of modes and the bases swept when none are given
+MODES = (1, 2, 4, 6, 8, 10, 12, 16)
+
+
+def check_convergence_study(
+    sc: Scenario, ns, bases, keys: tuple[str, str] = ("modes", "basis")
+) -> tuple[list[int], list[str]]:
+    """The n values and bases (each once), checked with the scenario and the models' presence before any run."""
+    ns = check_sweep_values(keys[0], ns, lambda k, v: check_integer(k, v, low=1, high=MAX_MODES))
+    bases = check_sweep_values(keys[1], bases, lambda k, v: check_choice(k, v, BASES))
+    check_not_condensed(sc, "the convergence study refines the cable modes")
+    require_models([(n, b, sc.model.constraint, sc.model.sheaves) for b in bases for n in ns])
+    return ns, bases
+
+
 def convergence_study(
     sc: Scenario, ns, bases, simulate_runs=True, progress=print, keys: tuple[str, str] = ("modes", "basis")
 ) -> dict:
@@ -101,10 +116,7 @@ def convergence_study(
     of the largest n of the enriched basis (or of the only basis), which the
     frequency errors show to be the most accurate.
     """
-    ns = check_sweep_values(keys[0], ns, lambda k, v: check_integer(k, v, low=1, high=MAX_MODES))
-    bases = check_sweep_values(keys[1], bases, lambda k, v: check_choice(k, v, BASES))
-    check_not_condensed(sc, "the convergence study refines the cable modes")
-    require_models([(n, b, sc.model.constraint, sc.model.sheaves) for b in bases for n in ns])
+    ns, bases = check_convergence_study(sc, ns, bases, keys)
     points, runs = [], {}
     for basis in bases:
         for n in ns:
