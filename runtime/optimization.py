@@ -298,9 +298,7 @@ class Optimization:
             residual_max=g.limits.residual,
             intervals=g.intervals,
             substeps=g.substeps,
-            max_iter=g.solver["max_iter"],
-            tol=g.solver["tol"],
-            hessian=g.solver["hessian"],
+            solver=g.solver,
             free_start=g.free_start,
             others=[self._sample(sc, model, k) for k in self.frequency_factors()],
         )
@@ -312,7 +310,7 @@ class Optimization:
                 for i, n in enumerate(self.names)
             ]
         )
-        pb, sol, rounds = solve_within_limits(pb, guess, self.names, self.goal.solver["refinements"])
+        pb, sol, rounds = solve_within_limits(pb, guess, self.names, self.goal.solver.refinements)
         return OptimizationResult(self, sc, pb, sol, time.perf_counter() - wall0, rounds)
 
     def frequency_factors(self) -> list[float]:

@@ -17,7 +17,7 @@ import pytest
 
 import cableswing as cs
 from cableswing.config.checks import ScenarioError
-from cableswing.config.goals import goal_from_dict
+from cableswing.config.goals import GoalSolverSection, goal_from_dict, load_goal
 from tests.test_optimize import start_goal
 
 GOAL = "paper-swing-start-coarse"
@@ -210,3 +210,23 @@ def test_a_goal_file_that_is_not_text_is_refused(tmp_path):
 def test_a_start_swing_and_a_free_start_exclude_each_other():
     with pytest.raises(ScenarioError, match=r"free_start = true: the platform starts at rest, but \[start.A\]"):
         goal_from_dict(coarse_goal(start={"A": {"kind": "sine", "amplitude": 0.2, "frequency": 0.1}}))
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"hessian": "exakt"}, r"solver.hessian = 'exakt' \(did you mean 'exact'\?\): allowed values are"),
+        ({"tol": 0}, r"solver.tol = 0.0: must be > 0"),
+        ({"max_iter": 0}, r"solver.max_iter = 0: must be an integer from 1 to"),
+    ],
+)
+def test_the_solver_section_checks_its_values_when_built_in_python(changes, message):
+    with pytest.raises(ScenarioError, match=message):
+        GoalSolverSection(**changes)
+
+
+def test_a_goal_without_a_solver_table_gets_the_sections_defaults():
+    solver = load_goal(GOAL).solver  # the shipped goal has no [solver]
+    assert solver == GoalSolverSection() and solver.ipopt_options()["ipopt.hessian_approximation"] == "exact"
+    tuned = goal_from_dict(coarse_goal(solver={"tol": 1e-6})).solver
+    assert (tuned.tol, tuned.max_iter) == (1e-6, GoalSolverSection().max_iter)

@@ -24,7 +24,7 @@ from cableswing.analysis.motion_ocp import (
     solve,
 )
 from cableswing.config.checks import ProfileError, ScenarioError
-from cableswing.config.goals import Limits, goal_from_dict
+from cableswing.config.goals import GoalSolverSection, Limits, goal_from_dict
 from cableswing.config.profiles import Spliced
 from cableswing.core.motion_plant import Plant
 
@@ -68,7 +68,17 @@ def rest_to_rest(D=0.1, T=1.7, N=24, jerk=50.0) -> Problem:
     s0, s1 = np.zeros((1, 3)), np.array([[D, 0.0, 0.0]])
     lim = Limits(jerk=jerk)
     return Problem(
-        single_mode(), np.zeros(2), s0, np.array([D, 0.0]), s1, T, [0], [lim], intervals=N, substeps=8, tol=1e-12
+        single_mode(),
+        np.zeros(2),
+        s0,
+        np.array([D, 0.0]),
+        s1,
+        T,
+        [0],
+        [lim],
+        intervals=N,
+        substeps=8,
+        solver=GoalSolverSection(tol=1e-12),
     )
 
 

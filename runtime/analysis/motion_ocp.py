@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..config.goals import GoalSolverSection
 from ..core.motion_plant import Plant
 from ..errors import CableswingError
 from .actuator_chain import chain_step, node_states
@@ -68,9 +69,7 @@ class Problem:
     residual_max: float = np.inf  # J
     intervals: int = 40
     substeps: int = 6
-    max_iter: int = 300
-    tol: float = 1e-8
-    hessian: str = "exact"
+    solver: GoalSolverSection = field(default_factory=GoalSolverSection)
     expand: bool = False
     free_start: bool = False  # the free actuators start from rest anywhere in their stroke
     #: the limits on l, v and the tensions also at every RK4 substep, not only at the nodes
@@ -211,9 +210,7 @@ def solve(pb: Problem, jerk_guess: np.ndarray, warm: Solution | None = None) -> 
         Tg = opti.value(T, opti.initial()) if pb.free_time else pb.t_s
         Xg = simulate_intervals(Fo, np.asarray(x0).ravel(), np.asarray(Sg), np.atleast_2d(jg), Tg / N)
         opti.set_initial(Xo, (Xg - pb.plant.x_static[:, None]) / so[:, None])
-    opts = {"ipopt.max_iter": pb.max_iter, "ipopt.tol": pb.tol, "ipopt.print_level": 0, "print_time": False}
-    opts["ipopt.hessian_approximation"] = pb.hessian
-    opts["expand"] = pb.expand
+    opts = {**pb.solver.ipopt_options(), "ipopt.print_level": 0, "print_time": False, "expand": pb.expand}
     if warm is not None:
         opts.update(WARM_OPTIONS)
     opti.solver("ipopt", opts)

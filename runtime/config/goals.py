@@ -23,8 +23,8 @@ A goal file (TOML) holds:
 - ``[inner]``: the model optimised on, ``basis`` and ``n`` of the condensed model;
 - ``[transcription]``: ``intervals`` (N, at most MAX_INTERVALS) and ``substeps``
   (RK4 steps per interval, at most MAX_SUBSTEPS): the size of the problem;
-- ``[solver]``: IPOPT's ``max_iter``, ``tol`` and ``hessian``; ``refinements``, how many times an optimum
-  whose dense replay breaks a limit is re-solved before it is reported as failed.
+- ``[solver]`` (:class:`GoalSolverSection`): IPOPT's ``max_iter``, ``tol`` and ``hessian``; ``refinements``,
+  how many times an optimum whose dense replay breaks a limit is re-solved before it is reported as failed.
 
 Examples
 --------
@@ -61,7 +61,7 @@ from .checks import (
     check_table,
     check_type,
 )
-from .model_section import BASES, MAX_MODES
+from .model_section import BASES, MAX_MODES, section_defaults
 from .profiles import Profile, profile_from_config
 
 TOP_KEYS = ("name", "description", "t_s", "free", "target", "start", "limits", "objective", "inner")
@@ -82,11 +82,10 @@ TRANSCRIPTION_KEYS = {"intervals": 40, "substeps": 6}
 MAX_INTERVALS, MAX_SUBSTEPS = 1000, 100
 #: IPOPT counts its iterations in a C int
 IPOPT_MAX_INT = 2**31 - 1
-#: refinements: how many times an optimum whose dense replay breaks a limit is re-solved, with the limits at
-#: every substep and then tightened by the violation (measured: paper-swing-min-time needs 1 to 2)
-SOLVER_KEYS = {"max_iter": 300, "tol": 1e-8, "hessian": "exact", "refinements": 4}
 #: the most refinements: each is a whole IPOPT solve (44 s on paper-swing-min-time)
 MAX_REFINEMENTS = 20
+#: solver.hessian: IPOPT's hessian_approximation
+HESSIANS = ("exact", "limited-memory")
 #: target and start motions: the steady, periodic kinds
 STEADY_KINDS = ("sine", "constant")
 
@@ -104,6 +103,33 @@ class Limits:
 
 
 @dataclass(frozen=True)
+class GoalSolverSection:
+    """A goal's ``[solver]``: IPOPT's options and the refinements; each value is checked when it is built, the
+    refusal naming its key (``solver.tol``)."""
+
+    max_iter: int = 300
+    tol: float = 1e-8  # IPOPT's tol, on the scaled problem
+    hessian: str = "exact"  # "exact" | "limited-memory"
+    #: how many times an optimum whose dense replay breaks a limit is re-solved, with the limits at every
+    #: substep and then tightened by the violation (measured: paper-swing-min-time needs 1 to 2)
+    refinements: int = 4
+
+    def __post_init__(self):
+        checked = {
+            "max_iter": check_integer("solver.max_iter", self.max_iter, high=IPOPT_MAX_INT),
+            "tol": check_number("solver.tol", self.tol, low=0.0, low_open=True),
+            "hessian": check_choice("solver.hessian", self.hessian, HESSIANS),
+            "refinements": check_integer("solver.refinements", self.refinements, low=0, high=MAX_REFINEMENTS),
+        }
+        for key, value in checked.items():
+            object.__setattr__(self, key, value)
+
+    def ipopt_options(self) -> dict:
+        """The options CasADi's IPOPT interface takes for them."""
+        return {"ipopt.max_iter": self.max_iter, "ipopt.tol": self.tol, "ipopt.hessian_approximation": self.hessian}
+
+
+@dataclass(frozen=True)
 class Goal:
     """A validated goal; ``target`` and ``start`` map actuator names to profiles."""
 
@@ -118,7 +144,7 @@ class Goal:
     inner: dict = field(default_factory=lambda: dict(INNER_KEYS))
     intervals: int = 40
     substeps: int = 6
-    solver: dict = field(default_factory=lambda: dict(SOLVER_KEYS))
+    solver: GoalSolverSection = field(default_factory=GoalSolverSection)
     free_start: bool = False
     robust: dict = field(default_factory=lambda: dict(ROBUST_KEYS))
 
@@ -154,11 +180,7 @@ def goal_from_dict(raw: Mapping, name: str = "goal") -> Goal:
         check_number(f"objective.{key}", w, low=0.0)
     if not any(weights.values()):
         raise ScenarioError(f"objective: every weight is 0; give one of {', '.join(OBJECTIVES)} a positive weight")
-    solver = _section(raw, "solver", SOLVER_KEYS)
-    check_integer("solver.max_iter", solver["max_iter"], high=IPOPT_MAX_INT)
-    check_number("solver.tol", solver["tol"], low=0.0, low_open=True)
-    check_choice("solver.hessian", solver["hessian"], ("exact", "limited-memory"))
-    check_integer("solver.refinements", solver["refinements"], low=0, high=MAX_REFINEMENTS)
+    solver = GoalSolverSection(**_section(raw, "solver", section_defaults(GoalSolverSection)))
     tr = _section(raw, "transcription", TRANSCRIPTION_KEYS)
     inner = _section(raw, "inner", INNER_KEYS)
     check_choice("inner.basis", inner["basis"], BASES)
