@@ -328,7 +328,8 @@ def _condensation_check_parser(sub) -> None:
 
 def cmd_optimize(args) -> int:
     sc = _scenario(args)
-    opt = Optimization(sc, args.goal)  # the goal is checked against the scenario and the limits here
+    opt = Optimization(sc, args.goal)  # the goal is checked against the scenario and the motions' limits here
+    opt.check()  # and its linear programmes and statics solved, before the folder is taken (run() reuses them)
     out = Path(args.out or f"results/{sc.name}-{opt.goal.name}")
     with result_folder(out) as tmp:
         rep = opt.run().write(tmp, plots=not args.no_plots)

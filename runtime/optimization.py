@@ -16,6 +16,7 @@ import itertools
 import json
 import math
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -37,11 +38,11 @@ from .core.motion_plant import (
     rest_state,
     rest_statics,
 )
-from .core.pipeline import simulate
 from .core.statics import StaticsError
 from .io.atomic import atomic_path
 from .io.optimization_figures import plot_versus_all
 from .io.result_folder import result_folder
+from .simulation import Simulation
 
 SCENARIO_FILE, REPORT_FILE = "optimized.toml", "optimize.json"
 #: s: the start-up times searched, by decades, when a goal's t_s is too short, for the shortest that is not
@@ -63,6 +64,14 @@ def steady_period(profiles: list, where: str) -> float:
     return 1.0 / freqs.pop() if freqs else 0.0
 
 
+def completed_scenario(scenario: Scenario) -> Scenario:
+    """The scenario as the inner model's runs see it: shaped profiles with frequencies = "modes" tuned to the
+    model's own modes, as cs.Simulation fills them in (the only step here that loads a model)."""
+    if untuned_actuators(scenario):
+        return tune_to_modes(scenario, load_model(**scenario.model_spec()))
+    return scenario
+
+
 def motion_extremes(p) -> dict:
     """Largest |v|, |a|, |j| and the (low, high) of l of a sine or constant profile."""
     if p.kind == "constant":
@@ -71,51 +80,83 @@ def motion_extremes(p) -> dict:
     return {"stroke": (p.offset - A, p.offset + A), "velocity": A * w, "acceleration": A * w**2, "jerk": A * w**3}
 
 
+@dataclass(frozen=True)
+class Actuators:
+    """The goal's motions of the scenario's actuators, in the scenario's order; (l, v, a) rows per actuator."""
+
+    names: list
+    free: list
+    targets: list  # the steady motion after t_s (held: a constant at its start position)
+    starts: list  # the steady motion swinging the platform at t = 0; None: at rest at the scenario's l(0)
+    s_start: np.ndarray  # (n_act, 3): at t = 0
+    s_join: np.ndarray  # (n_act, 3): at t_s, where the target's motion takes over
+    period: float  # s, of the target motion (0: constant)
+    start_period: float  # s, of the start motion (0: at rest)
+
+
 class Optimization:
     """The motion-design problem of ``goal`` (a Goal, a goal file or a shipped goal's name) on ``scenario``.
+
+    Built, it has checked the goal against the scenario, and the target and start motions against the
+    limits (closed forms, no model); :meth:`check` adds the checks that solve linear programmes and statics
+    (the actuators reach their targets within the limits by t_s, the start's tensions meet the band), and
+    :meth:`run` calls it before it builds the inner model and calls IPOPT.
 
     Examples
     --------
     >>> import cableswing as cs
     >>> opt = cs.Optimization(cs.load_case("paper-swing"), goal="paper-swing-start")
-    >>> opt.goal.t_s, opt.free
+    >>> opt.goal.t_s, opt.actuators.free
     (2.0, ['A'])
     """
 
     def __init__(self, scenario: Scenario | str | Path | dict, goal: Goal | str | Path):
         scenario = as_scenario(scenario)
         self.goal = goal if isinstance(goal, Goal) else load_goal(goal)
-        if untuned_actuators(scenario):  # shaped profiles with frequencies = "modes": as cs.Simulation fills them
-            scenario = tune_to_modes(scenario, load_model(**scenario.model_spec()))
-        self.scenario = scenario
         if scenario.t_end <= self.goal.t_s:
             raise ScenarioError(
-                f"t_end = {scenario.t_end:g} s: the optimum's replay runs past the start-up into the target's swing; "
-                f"allowed: t_end > the goal's t_s = {self.goal.t_s:g} s"
+                f"t_end = {scenario.t_end:g} s: the optimum's replay runs past the start-up into the target's "
+                f"swing; allowed: t_end > the goal's t_s = {self.goal.t_s:g} s"
             )
-        self.names, _ = actuator_map(scenario)
-        self._check_names()
+        self.scenario = completed_scenario(scenario)
+        self._check_names(actuator_map(self.scenario)[0])
         self.inner_scenario()  # the goal's [inner] model must suit the scenario (condensed: linear constraint)
-        self.free = list(self.goal.free) if self.goal.free is not None else list(self.names)
-        self.targets = [self.goal.target.get(n) or self._hold(n) for n in self.names]
-        self.starts = [self.goal.start.get(n) for n in self.names]
-        self.limits = self.goal.limits
-        self.period = steady_period(self.targets, "target")
-        self.start_period = steady_period([p for p in self.starts if p is not None], "start")
+        self.actuators = self._actuators()
         self._check_motions()
-        self.s_start, self.s_join = self._actuator_states()
         self._check_start_in_stroke()
         self._check_something_to_do()
-        self._check_static_tension()
-        self.t_min = self._check_chain()
+        self._t_min: float | None = None
 
-    def _check_names(self) -> None:
+    def _actuators(self) -> Actuators:
+        names = actuator_map(self.scenario)[0]
+        g = self.goal
+        targets = [g.target.get(n) or self._hold(n) for n in names]
+        starts = [g.start.get(n) for n in names]
+        s_start = np.array([self._state_at_0(n, p) for n, p in zip(names, starts)])
+        s_join = np.array([[float(x) for x in p.function()(0.0)] for p in targets])
+        return Actuators(
+            names=names,
+            free=list(g.free) if g.free is not None else list(names),
+            targets=targets,
+            starts=starts,
+            s_start=s_start,
+            s_join=s_join,
+            period=steady_period(targets, "target"),
+            start_period=steady_period([p for p in starts if p is not None], "start"),
+        )
+
+    def _state_at_0(self, name: str, start) -> list[float]:
+        if start is None:
+            return [float(self.scenario.actuation().profiles[name].position(0.0)), 0.0, 0.0]
+        return [float(x) for x in start.function()(0.0)]
+
+    def _check_names(self, actuators: list[str]) -> None:
         g = self.goal
         for section, names in (("target", g.target), ("start", g.start), ("free", g.free or ())):
             for n in names:
-                if n not in self.names:
+                if n not in actuators:
                     raise ScenarioError(
-                        f"{section}.{n}: the scenario has no actuator {n!r} (actuators: {', '.join(self.names)})"
+                        f"{section}.{n}: the scenario has no actuator {n!r} (actuators: {', '.join(actuators)})"
                     )
 
     def _hold(self, name: str):
@@ -128,8 +169,8 @@ class Optimization:
     def _check_motions(self) -> None:
         """The target and start motions themselves must keep the limits; a held actuator must stay held."""
         lim = self.goal.limits
-        for section, motions in (("target", self.targets), ("start", self.starts)):
-            for name, p in zip(self.names, motions):
+        for section, motions in (("target", self.actuators.targets), ("start", self.actuators.starts)):
+            for name, p in zip(self.actuators.names, motions):
                 if p is None:
                     continue
                 ext = motion_extremes(p)
@@ -146,57 +187,65 @@ class Optimization:
                             f"{section}.{name}: its steady motion needs {key} {ext[key]:.4g}, beyond "
                             f"limits.{key} = {getattr(lim, key):g}"
                         )
-        for name, tgt in zip(self.names, self.targets):
-            if name not in self.free and motion_extremes(tgt)["velocity"] > 0:
+        a = self.actuators
+        for i, (name, tgt) in enumerate(zip(a.names, a.targets)):
+            if name not in a.free and motion_extremes(tgt)["velocity"] > 0:
                 raise ScenarioError(f"free: actuator {name!r} is not free but its target moves; add it to free")
+            if name not in a.free and not np.allclose(a.s_start[i], a.s_join[i]):
+                raise ScenarioError(
+                    f"free: actuator {name!r} is held but must move from {a.s_start[i, 0]} to {a.s_join[i, 0]} m"
+                )
 
     def _check_start_in_stroke(self) -> None:
         """An actuator that starts from rest at the scenario's l(0) must start within the stroke (node 0's limit)."""
-        lo, hi = self.limits.stroke
-        for i, (name, start) in enumerate(zip(self.names, self.starts)):
-            fixed = start is None and not (self.goal.free_start and name in self.free)
-            if fixed and not lo <= self.s_start[i, 0] <= hi:
+        lo, hi = self.goal.limits.stroke
+        a = self.actuators
+        for i, (name, start) in enumerate(zip(a.names, a.starts)):
+            fixed = start is None and not (self.goal.free_start and name in a.free)
+            if fixed and not lo <= a.s_start[i, 0] <= hi:
                 raise ScenarioError(
-                    f"actuators.{name}: it starts at l(0) = {self.s_start[i, 0]:g} m, outside limits.stroke = "
+                    f"actuators.{name}: it starts at l(0) = {a.s_start[i, 0]:g} m, outside limits.stroke = "
                     f"[{lo:g}, {hi:g}] m; allowed: a start within the stroke, or free_start = true"
                 )
 
     def _check_something_to_do(self) -> None:
         """Refuse a goal whose optimum is to stay still: every actuator starts at rest where its target holds it."""
-        for i, (name, start, tgt) in enumerate(zip(self.names, self.starts, self.targets)):
+        a = self.actuators
+        for i, (name, start, tgt) in enumerate(zip(a.names, a.starts, a.targets)):
             if start is not None:
                 if start.config() != tgt.config():
                     return
             elif motion_extremes(tgt)["velocity"] > 0:
                 return
-            elif not (self.goal.free_start and name in self.free) and float(tgt.position(0.0)) != self.s_start[i, 0]:
+            elif not (self.goal.free_start and name in a.free) and float(tgt.position(0.0)) != a.s_start[i, 0]:
                 return
         raise ScenarioError(
             "the goal asks for nothing: every actuator starts at rest where its target holds it, so the optimum "
             "is to stay still; give a [target.NAME] sine to start a swing, a [start.NAME] swing to stop, or a "
-            f"[target.NAME] constant elsewhere to move to (actuators: {', '.join(self.names)})"
+            f"[target.NAME] constant elsewhere to move to (actuators: {', '.join(self.actuators.names)})"
         )
 
     def _start_positions(self) -> list | None:
         """Where the actuators may start at rest: l(0), or with free_start a grid over the free ones' stroke."""
-        lo, hi = self.limits.stroke
-        free = [self.names.index(n) for n in self.free]
+        lo, hi = self.goal.limits.stroke
+        a = self.actuators
+        free = [a.names.index(n) for n in a.free]
         if not self.goal.free_start or not free:
-            return [self.s_start[:, 0]]
+            return [a.s_start[:, 0]]
         if not (np.isfinite(lo) and np.isfinite(hi)) or 3 ** len(free) > MAX_START_GRID:
             return None
         points = []
         for corner in itertools.product((lo, 0.5 * (lo + hi), hi), repeat=len(free)):
-            l0 = self.s_start[:, 0].copy()
+            l0 = a.s_start[:, 0].copy()
             l0[free] = corner
             points.append(l0)
         return points
 
     def _check_static_tension(self) -> None:
         """Starting from rest, the start's static tensions must lie in limits.tension (IPOPT's node 0)."""
-        lo, hi = self.limits.tension
+        lo, hi = self.goal.limits.tension
         points = self._start_positions()
-        if any(p is not None for p in self.starts) or points is None or (lo <= 0 and hi == math.inf):
+        if any(p is not None for p in self.actuators.starts) or points is None or (lo <= 0 and hi == math.inf):
             return
         sc = self.inner_scenario()
         model = load_model(**sc.model_spec())
@@ -204,12 +253,12 @@ class Optimization:
             ten = np.array([rest_statics(sc, model, l0).tension for l0 in points])
         except StaticsError:
             return  # no equilibrium somewhere in the stroke: the start's tensions are not known, so not refused
-        free = f" anywhere in the stroke of {', '.join(self.free)} (free_start)" if len(points) > 1 else ""
+        free = f" anywhere in the stroke of {', '.join(self.actuators.free)} (free_start)" if len(points) > 1 else ""
         self._check_start_tension(ten, f"the platform is at rest in static equilibrium{free}")
 
     def _check_start_tension(self, ten: np.ndarray, state: str) -> None:
         """Refuse limits.tension if it misses the tensions ``ten`` (points, cables) one of which holds at t = 0."""
-        lo, hi = self.limits.tension
+        lo, hi = self.goal.limits.tension
         t_lo, t_hi = ten.min(0), ten.max(0)
         # widened by the spread over the points, so that a tension varying between them is not refused, and
         # by IPOPT's constraint tolerance on the tensions scaled by the static one
@@ -223,31 +272,19 @@ class Optimization:
                     f"T_min <= {t_hi[c] + widen[c]:.6g} N and T_max >= {t_lo[c] - widen[c]:.6g} N"
                 )
 
-    def _actuator_states(self) -> tuple[np.ndarray, np.ndarray]:
-        start = []
-        for name, p in zip(self.names, self.starts):
-            if p is None:
-                l0 = float(self.scenario.actuation().profiles[name].position(0.0))
-                start.append([l0, 0.0, 0.0])
-            else:
-                start.append([float(x) for x in p.function()(0.0)])
-        join = [[float(x) for x in p.function()(0.0)] for p in self.targets]
-        return np.array(start), np.array(join)
-
     def _check_chain(self) -> float:
         """Each free actuator must reach its target within the limits by t_s; the shortest such t_s."""
-        g, N, t_min = self.goal, self.goal.intervals, 0.0
-        for i, name in enumerate(self.names):
-            s0, s1 = self.s_start[i], self.s_join[i]
-            if name not in self.free:
-                if not np.allclose(s0, s1):
-                    raise ScenarioError(f"free: actuator {name!r} is held but must move from {s0[0]} to {s1[0]} m")
+        g, a, t_min = self.goal, self.actuators, 0.0
+        N, lim = g.intervals, g.limits
+        for i, name in enumerate(a.names):
+            s0, s1 = a.s_start[i], a.s_join[i]
+            if name not in a.free:  # held: checked to stay where it is when built
                 continue
             free_l0 = g.free_start
-            if solve_chain(s0, s1, g.t_s, N, self.limits, free_l0) is None:
-                binding = binding_limits(s0, s1, g.t_s, N, self.limits, free_l0)
+            if solve_chain(s0, s1, g.t_s, N, lim, free_l0) is None:
+                binding = binding_limits(s0, s1, g.t_s, N, lim, free_l0)
                 low = max(10.0 * g.t_s, SEARCHED_STARTS[0])
-                t_need = first_feasible_time(s0, s1, N, self.limits, low, SEARCHED_STARTS[1], free_l0)
+                t_need = first_feasible_time(s0, s1, N, lim, low, SEARCHED_STARTS[1], free_l0)
                 if t_need is not None:
                     which = f" ({', '.join(f'limits.{b}' for b in binding)} binding)" if binding else ""
                     raise ScenarioError(
@@ -258,60 +295,52 @@ class Optimization:
                     f"limits: no motion of actuator {name} within them reaches its target; the binding limit: "
                     f"{', '.join(f'limits.{b}' for b in binding) or 'several together'}"
                 )
-            t_min = max(t_min, shortest_time(s0, s1, N, self.limits, g.t_s, free_l0))
+            t_min = max(t_min, shortest_time(s0, s1, N, lim, g.t_s, free_l0))
         return t_min
 
     def inner_scenario(self) -> Scenario:
         """The scenario on the inner model (condensed, the goal's basis and n)."""
         return self.scenario.replace(reduction="condensed", **self.goal.inner)
 
+    def check(self) -> float:
+        """The checks that solve linear programmes and statics: each free actuator reaches its target within
+        the limits by t_s, and the start's static tensions meet limits.tension; the shortest t_s the
+        actuators' limits allow (checked once; :meth:`run` calls it first)."""
+        if self._t_min is None:
+            self._check_static_tension()
+            self._t_min = self._check_chain()
+        return self._t_min
+
     def run(self) -> OptimizationResult:
-        """Build the inner model, find the steady swing, solve; the result replays and saves itself."""
+        """Check (:meth:`check`), build the inner model, find the steady swing, solve; the result replays and
+        saves itself."""
         wall0 = time.perf_counter()
+        t_min = self.check()
         sc = self.inner_scenario()
         model = load_model(**sc.model_spec())
-        plant = condensed_plant(sc, model, self.s_join[:, 0])
-        x_join = self._orbit(sc, model, plant, self.targets, self.period, self.s_join)
-        if any(p is not None for p in self.starts):
-            starts = [p or t for p, t in zip(self.starts, self.targets)]
-            x_start = self._orbit(sc, model, plant, starts, self.start_period, self.s_start)
-            ten = np.asarray(plant.tension(x_start, *self.s_start.T)).reshape(1, -1)
-            self._check_start_tension(ten, f"the platform swings under [start.{next(iter(self.goal.start))}]")
-        else:
-            x_start = rest_state(sc, model, self.s_start[:, 0])
-        g = self.goal
-        pb = Problem(
-            plant=plant,
-            x_start=x_start,
-            s_start=self.s_start,
-            x_join=x_join,
-            s_join=self.s_join,
-            t_s=g.t_s,
-            free=[self.names.index(n) for n in self.free],
-            limits=[self.limits] * len(self.names),
-            tension=g.limits.tension,
-            # only the weights' ratios define the optimum, and IPOPT's tolerances are absolute on the
-            # objective: measured, residual weight 1e-300 stopped at 0.66 J of ringing against 8e-8 J at 1,
-            # and 1e300 failed in its first step
-            weights={k: w / max(g.weights.values()) for k, w in g.weights.items()},
-            t_min=self.t_min,
-            residual_max=g.limits.residual,
-            intervals=g.intervals,
-            substeps=g.substeps,
-            solver=g.solver,
-            free_start=g.free_start,
-            others=[self._sample(sc, model, k) for k in self.frequency_factors()],
-        )
-        guess = np.array(
-            [
-                solve_chain(self.s_start[i], self.s_join[i], g.t_s, g.intervals, self.limits)
-                if n in self.free
-                else np.zeros(g.intervals)
-                for i, n in enumerate(self.names)
-            ]
-        )
-        pb, sol, rounds = solve_within_limits(pb, guess, self.names, self.goal.solver.refinements)
+        a, g = self.actuators, self.goal
+        plant = condensed_plant(sc, model, a.s_join[:, 0])
+        states = {"x_start": self._start_state(sc, model, plant), "s_start": a.s_start, "s_join": a.s_join}
+        states["x_join"] = self._orbit(sc, model, plant, a.targets, a.period, a.s_join)
+        free = [a.names.index(n) for n in a.free]
+        others = [self._sample(sc, model, k) for k in self.frequency_factors()]
+        pb = Problem.for_goal(g, plant, states, free, t_min, others)
+        chain = [solve_chain(a.s_start[i], a.s_join[i], g.t_s, g.intervals, g.limits) for i in free]
+        guess = np.zeros((len(a.names), g.intervals))
+        guess[free] = chain
+        pb, sol, rounds = solve_within_limits(pb, guess, a.names, g.solver.refinements)
         return OptimizationResult(self, sc, pb, sol, time.perf_counter() - wall0, rounds)
+
+    def _start_state(self, sc: Scenario, model, plant) -> np.ndarray:
+        """The plant's state at t = 0: the start's steady swing (its tensions checked against the band), or rest."""
+        a = self.actuators
+        if all(p is None for p in a.starts):
+            return rest_state(sc, model, a.s_start[:, 0])
+        starts = [p or t for p, t in zip(a.starts, a.targets)]
+        x_start = self._orbit(sc, model, plant, starts, a.start_period, a.s_start)
+        ten = np.asarray(plant.tension(x_start, *a.s_start.T)).reshape(1, -1)
+        self._check_start_tension(ten, f"the platform swings under [start.{next(iter(self.goal.start))}]")
+        return x_start
 
     def frequency_factors(self) -> list[float]:
         """The factors on every natural frequency of the models beside the inner one ([robust] frequency)."""
@@ -330,8 +359,9 @@ class Optimization:
             rho=(np.asarray(m.rho, float) / k).tolist(),
             g=m.g * k,
         )
-        plant = condensed_plant(scaled, model, self.s_join[:, 0])
-        return Sample(plant, self._orbit(scaled, model, plant, self.targets, self.period, self.s_join))
+        a = self.actuators
+        plant = condensed_plant(scaled, model, a.s_join[:, 0])
+        return Sample(plant, self._orbit(scaled, model, plant, a.targets, a.period, a.s_join))
 
     @staticmethod
     def _orbit(sc, model, plant, profiles, period, s_at0) -> np.ndarray:
@@ -352,7 +382,7 @@ class OptimizationResult:
     @property
     def t_pre(self) -> float:
         """s: how long the replay swings under the start motion before the optimum's start-up (0: from rest)."""
-        period = self.optimization.start_period
+        period = self.optimization.actuators.start_period
         return period * math.ceil(PRE_SWING / period - 1e-9) if period > 0 else 0.0
 
     def scenario_table(self, files: dict[str, str]) -> dict:
@@ -368,10 +398,10 @@ class OptimizationResult:
         raw["output"]["dir"] = f"results/{raw['name']}"
         if self.t_pre > 0:
             raw["t_end"] = opt.scenario.t_end + self.t_pre
-            raw["solver"].update(start="periodic", start_period=opt.start_period)
+            raw["solver"].update(start="periodic", start_period=opt.actuators.start_period)
         elif raw["solver"]["start"] == "periodic":  # the optimum starts at rest, v(0) = 0, as it was designed
             raw["solver"].update(start="impulsive", start_period=0.0)
-        for name, tgt, start in zip(opt.names, opt.targets, opt.starts):
+        for name, tgt, start in zip(opt.actuators.names, opt.actuators.targets, opt.actuators.starts):
             cables = raw["actuators"][name]["cables"]
             if name in files:
                 before = {"before": start.config()} if start is not None and self.t_pre > 0 else {}
@@ -391,8 +421,8 @@ class OptimizationResult:
         import tomli_w
 
         sol, files = self.solution, {}
-        for name in self.optimization.free:
-            i = self.optimization.names.index(name)
+        for name in self.optimization.actuators.free:
+            i = self.optimization.actuators.names.index(name)
             files[name] = f"motion_{name}.csv"
             with atomic_path(folder / files[name]) as tmp:
                 rows = ["t,l,v,a"] + [
@@ -431,7 +461,7 @@ class OptimizationResult:
             "ipopt_wall_s": sol.wall_s,
             "wall_s": self.wall_s,
             "margins": {
-                "jerk_m_s3": lim.jerk - float(np.abs(sol.jerk[:, [opt.names.index(n) for n in opt.free]]).max()),
+                "jerk_m_s3": lim.jerk - float(np.abs(sol.jerk[:, pb.free]).max()),
                 "acceleration_m_s2": lim.acceleration - float(np.abs(replay.v.differentiate("time").values).max()),
                 "velocity_m_s": lim.velocity - float(np.abs(replay.v.values).max()),
                 "stroke_low_m": float(replay.l.values.min()) - lim.stroke[0],
@@ -480,8 +510,8 @@ class OptimizationResult:
 
     def write(self, folder: Path, plots: bool = True) -> dict:
         sc = self.write_motion(folder)
-        replay = simulate(sc)
-        reference = simulate(self.inner)
+        replay = Simulation(sc).run().ds  # the path `cableswing simulate optimized.toml` takes
+        reference = Simulation(self.inner).run().ds
         if plots:
             plot_versus_all({"optimum": replay, f"{self.optimization.scenario.name} profile": reference}, folder)
         report = self.report(replay, reference)

@@ -100,10 +100,10 @@ def test_a_band_holding_the_static_tension_is_kept_and_one_beside_it_refused(no_
     sc = cs.load_case("paper-swing")
     T = float(max(cs.Simulation(sc).statics().tension))
     goal = coarse_goal(free_start=free_start, **{"limits.tension": [0.999 * T, 1.001 * T]})
-    assert cs.Optimization(sc, goal=goal_from_dict(goal)).t_min > 0
+    assert cs.Optimization(sc, goal=goal_from_dict(goal)).check() > 0
     goal = coarse_goal(free_start=free_start, **{"limits.tension": [1.01 * T, 2 * T]})
     with pytest.raises(ScenarioError, match=r"limits.tension = \[.*\] N: no motion meets it"):
-        cs.Optimization(sc, goal=goal_from_dict(goal))
+        cs.Optimization(sc, goal=goal_from_dict(goal)).check()
 
 
 def test_an_empty_goal_is_refused(tmp_path):
@@ -140,7 +140,7 @@ def test_a_start_up_too_short_names_the_bang_bang_time(no_ipopt, t_s):
     # from rest anywhere to the sine's (v, a) = (V, 0) at l = 0: jerk +J then -J, T = 2 sqrt(V / J)
     V, J = 0.2 * 2 * math.pi * 0.1, 2.0
     with pytest.raises(ScenarioError, match=rf"t_s = {t_s:g} s is too short") as info:
-        cs.Optimization(cs.load_case("paper-swing"), goal=goal_from_dict(coarse_goal(t_s=t_s)))
+        cs.Optimization(cs.load_case("paper-swing"), goal=goal_from_dict(coarse_goal(t_s=t_s))).check()
     needed = float(str(info.value).split("needs at least ")[1].split(" s")[0])
     assert needed == pytest.approx(2 * math.sqrt(V / J), rel=2e-3)  # bisection to 1e-3, N = 10 nodes
 

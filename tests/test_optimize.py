@@ -178,8 +178,8 @@ def start_goal(**changes) -> dict:
     ],
 )
 def test_bad_goals_are_refused_before_work(changes, message):
-    with pytest.raises(ScenarioError, match=message):
-        cs.Optimization(cs.load_case("paper-swing"), goal=goal_from_dict(start_goal(**changes)))
+    with pytest.raises(ScenarioError, match=message):  # when built, or by the checks that run() starts with
+        cs.Optimization(cs.load_case("paper-swing"), goal=goal_from_dict(start_goal(**changes))).check()
 
 
 def test_cli_names_an_unknown_goal():
@@ -201,7 +201,12 @@ def test_spliced_profile_refuses_a_before_that_does_not_end_at_its_first_row():
         Spliced(**rows, after={"kind": "constant"}, before=sine)
 
 
-def test_exported_optimum_replays_the_optimisers_tensions(tmp_path):
+def test_exported_optimum_replays_the_optimisers_tensions(tmp_path, monkeypatch):
+    replayed = []
+    run = cs.Simulation.run
+    monkeypatch.setattr(
+        cs.Simulation, "run", lambda sim, *a, **k: replayed.append(sim.scenario.name) or run(sim, *a, **k)
+    )
     sc = cs.load_case("paper-swing").replace(t_end=4.0, rtol=1e-10, atol=1e-13)
     opt = cs.Optimization(sc, goal=goal_from_dict(start_goal()))
     res = opt.run()
@@ -215,6 +220,7 @@ def test_exported_optimum_replays_the_optimisers_tensions(tmp_path):
     rk_error = 16 / 15 * np.abs(ten2 - sol.tension).max()
     report = res.save(tmp_path / "opt", plots=False)
     assert (tmp_path / "opt" / "optimized.toml").is_file()
+    assert replayed == ["paper-swing-goal", "paper-swing"]  # the replay and the reference, both by cs.Simulation
     assert report["replay"]["node_tension_difference_N"] <= 1.5 * rk_error + 1e-3
     # the replay is the normal simulate path on the written scenario
     replay = cs.Simulation(cs.load_scenario(tmp_path / "opt" / "optimized.toml")).run().ds
@@ -225,7 +231,7 @@ def test_exported_optimum_replays_the_optimisers_tensions(tmp_path):
 def test_shipped_goals_pass_their_checks_on_paper_swing(name):
     opt = cs.Optimization(cs.load_case("paper-swing"), goal=name)
     # the shortest start the actuators' limits alone allow is below the goal's t_s
-    assert 0 < opt.t_min <= opt.goal.t_s
+    assert 0 < opt.check() <= opt.goal.t_s
 
 
 @pytest.mark.parametrize("jerk", [2.0, 0.5])
@@ -235,3 +241,28 @@ def test_shortest_start_from_a_free_position_is_bang_bang(jerk):
     lim = Limits(jerk=jerk, stroke=(-0.3, 0.3))
     T = shortest_time([0.0, 0.0, 0.0], [0.0, V, 0.0], 30, lim, 10.0, free_l0=True, rel=1e-5)
     assert T == pytest.approx(2 * math.sqrt(V / jerk), rel=1e-4)
+
+
+def test_building_an_optimization_solves_nothing(monkeypatch):
+    import cableswing.optimization as optimization
+
+    def never(*args, **kwargs):
+        raise AssertionError("a linear programme was solved")
+
+    for name in ("solve_chain", "shortest_time", "rest_statics", "load_model"):
+        monkeypatch.setattr(optimization, name, never)
+    # a start-up too short for the jerk limit: the linear programmes find it, in check(), not when built
+    opt = cs.Optimization(cs.load_case("paper-swing"), goal=goal_from_dict(start_goal(t_s=0.5, **{"limits.jerk": 0.5})))
+    assert opt.actuators.names == ["A", "B"] and opt.actuators.free == ["A"]
+    with pytest.raises(AssertionError, match="a linear programme was solved"):
+        opt.run()  # run() starts with the checks
+
+
+def test_run_refuses_an_unreachable_goal_before_ipopt(monkeypatch):
+    def never(*args, **kwargs):
+        raise AssertionError("IPOPT was called")
+
+    monkeypatch.setattr(ca.Opti, "solve", never)
+    opt = cs.Optimization(cs.load_case("paper-swing"), goal=goal_from_dict(start_goal(t_s=0.5, **{"limits.jerk": 0.5})))
+    with pytest.raises(ScenarioError, match=r"t_s = 0.5 s is too short for the limits"):
+        opt.run()

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..config.goals import GoalSolverSection
+from ..config.goals import Goal, GoalSolverSection
 from ..core.motion_plant import Plant
 from ..errors import CableswingError
 from .actuator_chain import chain_step, node_states
@@ -80,6 +80,32 @@ class Problem:
     #: how far each bound is tightened: "tension_low", "tension_high" (N, per cable), "stroke_low",
     #: "stroke_high" (m), "velocity" (m/s), "residual" (J); see :mod:`cableswing.analysis.dense_replay`
     backoff: dict = field(default_factory=dict)
+
+    @classmethod
+    def for_goal(cls, goal: Goal, plant: Plant, states: dict, free: list, t_min: float, others: list) -> Problem:
+        """The problem of a goal on ``plant``: its limits (the same for every actuator), transcription, weights,
+        solver section and free_start; ``states`` holds x_start, s_start, x_join and s_join, ``free`` the free
+        actuators' indices, ``others`` the robust :class:`Sample` models."""
+        lim = goal.limits
+        return cls(
+            plant=plant,
+            **states,
+            t_s=goal.t_s,
+            free=free,
+            limits=[lim] * plant.n_act,
+            tension=lim.tension,
+            # only the weights' ratios define the optimum, and IPOPT's tolerances are absolute on the
+            # objective: measured, residual weight 1e-300 stopped at 0.66 J of ringing against 8e-8 J at 1,
+            # and 1e300 failed in its first step
+            weights={k: w / max(goal.weights.values()) for k, w in goal.weights.items()},
+            t_min=t_min,
+            residual_max=lim.residual,
+            intervals=goal.intervals,
+            substeps=goal.substeps,
+            solver=goal.solver,
+            free_start=goal.free_start,
+            others=others,
+        )
 
     @property
     def free_time(self) -> bool:
