@@ -372,7 +372,7 @@ class Optimization:
 
 
 class OptimizationResult:
-    """The optimum (``solution``), its problem, and the replays: :meth:`report`, :meth:`save`."""
+    """The optimum (``solution``), its problem, and the replays: :meth:`report`, :meth:`save`, :meth:`plot`."""
 
     def __init__(self, opt, inner: Scenario, problem: Problem, solution: Solution, wall: float, rounds=()):
         self.optimization, self.inner, self.problem, self.solution, self.wall_s = opt, inner, problem, solution, wall
@@ -509,12 +509,26 @@ class OptimizationResult:
         return report
 
     def write(self, folder: Path, plots: bool = True) -> dict:
-        sc = self.write_motion(folder)
-        replay = Simulation(sc).run().ds  # the path `cableswing simulate optimized.toml` takes
-        reference = Simulation(self.inner).run().ds
+        """The motion, optimized.toml, the plots (``plots``) and optimize.json into an existing ``folder``;
+        :meth:`save` wraps it in a results folder that appears whole. Returns the report."""
+        replays = self.replays(self.write_motion(folder))
         if plots:
-            plot_versus_all({"optimum": replay, f"{self.optimization.scenario.name} profile": reference}, folder)
-        report = self.report(replay, reference)
+            plot_versus_all(replays, folder)
+        report = self.report(*replays.values())
         with atomic_path(folder / REPORT_FILE) as tmp:
             tmp.write_text(json.dumps(report, indent=1))
         return report
+
+    def replays(self, optimized: Scenario) -> dict:
+        """Legend -> result Dataset: the optimized scenario (as :meth:`write_motion` wrote it) and the original
+        profile on the inner model, both by :class:`~cableswing.simulation.Simulation`, the path
+        ``cableswing simulate optimized.toml`` takes."""
+        return {
+            "optimum": Simulation(optimized).run().ds,
+            f"{self.optimization.scenario.name} profile": Simulation(self.inner).run().ds,
+        }
+
+    def plot(self, folder: str | Path) -> list[Path]:
+        """The optimum's replay beside the original profile's (tensions, pose, motion) in ``folder``, with the
+        motion files the replay reads (:meth:`write_motion`)."""
+        return plot_versus_all(self.replays(self.write_motion(Path(folder))), folder)

@@ -221,6 +221,8 @@ def test_exported_optimum_replays_the_optimisers_tensions(tmp_path, monkeypatch)
     report = res.save(tmp_path / "opt", plots=False)
     assert (tmp_path / "opt" / "optimized.toml").is_file()
     assert replayed == ["paper-swing-goal", "paper-swing"]  # the replay and the reference, both by cs.Simulation
+    figures = res.plot(tmp_path / "figures")
+    assert figures and all(f.parent == tmp_path / "figures" and f.stat().st_size > 10_000 for f in figures)
     assert report["replay"]["node_tension_difference_N"] <= 1.5 * rk_error + 1e-3
     # the replay is the normal simulate path on the written scenario
     replay = cs.Simulation(cs.load_scenario(tmp_path / "opt" / "optimized.toml")).run().ds
