@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..config.goals import Goal, GoalSolverSection
 from ..core.motion_plant import Plant
 from ..errors import CableswingError
 from .actuator_chain import chain_step, node_states
@@ -68,9 +69,7 @@ class Problem:
     residual_max: float = np.inf  # J
     intervals: int = 40
     substeps: int = 6
-    max_iter: int = 300
-    tol: float = 1e-8
-    hessian: str = "exact"
+    solver: GoalSolverSection = field(default_factory=GoalSolverSection)
     expand: bool = False
     free_start: bool = False  # the free actuators start from rest anywhere in their stroke
     #: the limits on l, v and the tensions also at every RK4 substep, not only at the nodes
@@ -81,6 +80,32 @@ class Problem:
     #: how far each bound is tightened: "tension_low", "tension_high" (N, per cable), "stroke_low",
     #: "stroke_high" (m), "velocity" (m/s), "residual" (J); see :mod:`cableswing.analysis.dense_replay`
     backoff: dict = field(default_factory=dict)
+
+    @classmethod
+    def for_goal(cls, goal: Goal, plant: Plant, states: dict, free: list, t_min: float, others: list) -> Problem:
+        """The problem of a goal on ``plant``: its limits (the same for every actuator), transcription, weights,
+        solver section and free_start; ``states`` holds x_start, s_start, x_join and s_join, ``free`` the free
+        actuators' indices, ``others`` the robust :class:`Sample` models."""
+        lim = goal.limits
+        return cls(
+            plant=plant,
+            **states,
+            t_s=goal.t_s,
+            free=free,
+            limits=[lim] * plant.n_act,
+            tension=lim.tension,
+            # only the weights' ratios define the optimum, and IPOPT's tolerances are absolute on the
+            # objective: measured, residual weight 1e-300 stopped at 0.66 J of ringing against 8e-8 J at 1,
+            # and 1e300 failed in its first step
+            weights={k: w / max(goal.weights.values()) for k, w in goal.weights.items()},
+            t_min=t_min,
+            residual_max=lim.residual,
+            intervals=goal.intervals,
+            substeps=goal.substeps,
+            solver=goal.solver,
+            free_start=goal.free_start,
+            others=others,
+        )
 
     @property
     def free_time(self) -> bool:
@@ -211,9 +236,7 @@ def solve(pb: Problem, jerk_guess: np.ndarray, warm: Solution | None = None) -> 
         Tg = opti.value(T, opti.initial()) if pb.free_time else pb.t_s
         Xg = simulate_intervals(Fo, np.asarray(x0).ravel(), np.asarray(Sg), np.atleast_2d(jg), Tg / N)
         opti.set_initial(Xo, (Xg - pb.plant.x_static[:, None]) / so[:, None])
-    opts = {"ipopt.max_iter": pb.max_iter, "ipopt.tol": pb.tol, "ipopt.print_level": 0, "print_time": False}
-    opts["ipopt.hessian_approximation"] = pb.hessian
-    opts["expand"] = pb.expand
+    opts = {**pb.solver.ipopt_options(), "ipopt.print_level": 0, "print_time": False, "expand": pb.expand}
     if warm is not None:
         opts.update(WARM_OPTIONS)
     opti.solver("ipopt", opts)
