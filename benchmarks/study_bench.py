@@ -37,6 +37,7 @@ from cableswing.analysis import global_sensitivity as gs
 from cableswing.analysis.outputs import evaluate_outputs
 from cableswing.config.ranges import apply_sample
 from cableswing.core import condensed_runs, pipeline
+from cableswing.core.resolve import resolve
 
 OUTPUTS = ("peak_tension", "tension_range", "peak_roll", "rms_u_end")
 RANGES = "paper-swing"
@@ -75,8 +76,8 @@ def timed(table: dict, key: str, fn, *args):
 def one_run_phases(ev, model, x, t: dict) -> np.ndarray:
     """The one-run path (pipeline.simulate, phase by phase), timed."""
     sc = timed(t, "apply_sample (scenario checks)", apply_sample, ev.scenario, ev.parameters, x)
-    s = timed(t, "setup (p, actuation)", pipeline.setup, sc, model)
-    st, qd0 = timed(t, "statics, start velocities", pipeline.start, s)
+    s = timed(t, "resolve (p, actuation, statics)", resolve, sc, model)
+    st, qd0 = timed(t, "start velocities", pipeline.start, s)
     tr = timed(t, "run: build + integrate + recover", pipeline.run, s, st, qd0)
     t["  of which integration (CVODES)"] += tr.wall_s
     ds = timed(t, "result Dataset (derived maps)", pipeline.dataset, s, st, tr)

@@ -31,7 +31,7 @@ from . import settings  # noqa: F401  (sets OPENBLAS_NUM_THREADS before CasADi's
 #: (which imports this package first) does not load the runtime: the model stage needs none of it.
 _EXPORTS = {
     "Sensitivities": "analysis.local_sensitivity",
-    "ModalResult": "analysis.modes",
+    "ModalResult": "core.modes",
     "profiles": "config.profiles",
     "list_cases": "config.cases",
     "load": "config.cases",
@@ -79,7 +79,6 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:
     from .analysis.local_sensitivity import Sensitivities
-    from .analysis.modes import ModalResult
     from .analysis.motion_ocp import OptimizationError
     from .config import profiles
     from .config.cases import list_cases, load, load_case, load_scenario
@@ -89,6 +88,7 @@ if TYPE_CHECKING:
     from .core.compiled import CompileError
     from .core.integration_loop import SlackCableError, SolverError
     from .core.model import CorruptModelError, Model, ModelNotFoundError, load_model
+    from .core.modes import ModalResult
     from .core.statics import StaticsError
     from .errors import CableswingError
     from .io.result_folder import ResultFolderError

@@ -38,7 +38,6 @@ from .analysis.condensed_validity import validity_text
 from .analysis.converged import BUDGET_S, TOLERANCE_N, converged_reference, ship_reference
 from .analysis.convergence_sweep import convergence_study
 from .analysis.global_sensitivity import PLOT_FILE, RESULT_FILE
-from .analysis.modes import to_dict as modes_to_dict
 from .analysis.sweep_runs import to_json
 from .cli_text import fmt_kn, model_text, print_converged, print_study, print_summary, say
 from .config.cases import list_cases, load_case, load_scenario
@@ -46,6 +45,7 @@ from .config.checks import ScenarioError
 from .config.goals import list_goals
 from .config.overrides import parse_overrides
 from .config.scenario import Scenario
+from .core.modes import to_dict as modes_to_dict
 from .core.result_dataset import UNITS
 from .errors import CableswingError
 from .io.analysis_figures import (
@@ -69,18 +69,6 @@ def _scenario(args, **extra) -> Scenario:
         raise ScenarioError("give a scenario file or --case, not both")
     sc = load_scenario(args.scenario) if args.scenario else load_case(args.case or "paper-swing")
     return sc.replace(**parse_overrides(args.set or []), **extra)
-
-
-def _unintegrated_scenario(args) -> Scenario:
-    """The scenario of a command that integrates nothing (modes): as given, or, where its solver method does
-    not admit its model (`--set constraint=exact` without `--set solver=dae`), on the DAE path, which does."""
-    try:
-        return _scenario(args)
-    except ScenarioError as exc:
-        try:
-            return _scenario(args, solver="dae")
-        except ScenarioError:
-            raise exc from None
 
 
 def cmd_simulate(args) -> int:
@@ -128,7 +116,7 @@ def cmd_crosscheck(args) -> int:
 
 
 def cmd_modes(args) -> int:
-    sim = Simulation(_unintegrated_scenario(args))
+    sim = Simulation(_scenario(args))
     with _folder(args.out) as tmp:
         res = sim.modes()
         files = [plot_modes(res, tmp / "modes.png", count=min(args.count, 8)).name] if args.out else []

@@ -23,7 +23,6 @@ import numpy as np
 from .analysis.actuator_chain import binding_limits, first_feasible_time, shortest_time, solve_chain
 from .analysis.dense_replay import POINTS, solve_within_limits
 from .analysis.motion_ocp import Problem, Sample, Solution, interval_function, simulate_intervals
-from .analysis.shaper_tuning import tune_to_modes, untuned_actuators
 from .config.cases import as_scenario, load_scenario
 from .config.checks import ScenarioError
 from .config.goals import Goal, load_goal
@@ -38,6 +37,8 @@ from .core.motion_plant import (
     rest_statics,
 )
 from .core.pipeline import simulate
+from .core.resolve import resolve
+from .core.shaper_tuning import untuned_actuators
 from .core.statics import StaticsError
 from .io.atomic import atomic_path
 from .io.optimization_figures import plot_versus_all
@@ -85,8 +86,8 @@ class Optimization:
     def __init__(self, scenario: Scenario | str | Path | dict, goal: Goal | str | Path):
         scenario = as_scenario(scenario)
         self.goal = goal if isinstance(goal, Goal) else load_goal(goal)
-        if untuned_actuators(scenario):  # shaped profiles with frequencies = "modes": as cs.Simulation fills them
-            scenario = tune_to_modes(scenario, load_model(**scenario.model_spec()))
+        if untuned_actuators(scenario):  # frequencies = "modes" filled in, as every driver's resolve does
+            scenario = resolve(scenario).scenario
         self.scenario = scenario
         if scenario.t_end <= self.goal.t_s:
             raise ScenarioError(

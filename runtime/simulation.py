@@ -28,8 +28,6 @@ from .analysis.condensed_validity import scenario_validity, validity_warning
 from .analysis.converged import TOLERANCE_N, converged_reference, pose_difference, tension_difference
 from .analysis.error_estimate import companion_scenario, error_estimate, estimate_warning
 from .analysis.local_sensitivity import Sensitivities, local_sensitivities
-from .analysis.modes import ModalResult, modal_analysis
-from .analysis.shaper_tuning import tune_to_modes, untuned_actuators
 from .analysis.slack_confirmation import (
     condensed_slack_warning,
     confirm_on_full_model,
@@ -42,9 +40,12 @@ from .config.scenario import Scenario
 from .config.scenario_keys import SOLVER_KEYS
 from .core import pipeline
 from .core.integration_loop import SlackCableError, Trajectory
-from .core.model import Model, load_model
+from .core.model import Model
+from .core.modes import ModalResult, modal_analysis
+from .core.resolve import ResolvedProblem, resolve
 from .core.rope_tension import static_rope_tension
-from .core.statics import StaticState, static_equilibrium
+from .core.shaper_tuning import untuned_actuators
+from .core.statics import StaticState
 from .io.comparison_figures import plot_tensions_against
 from .io.result_figures import plot_all
 from .io.result_folder import result_folder
@@ -241,23 +242,22 @@ class Simulation:
             raise ScenarioError(unknown_key_message(f"solver.{unknown[0]}", SOLVER_KEYS))
         self.scenario = scenario.replace(**{f"solver.{k}": v for k, v in solver.items()}) if solver else scenario
         self._model = model
-        if untuned_actuators(self.scenario):  # shaped profiles with frequencies = "modes": this model's own
-            self.scenario = tune_to_modes(self.scenario, self.model)
+        if untuned_actuators(self.scenario):  # frequencies = "modes": filled in now, so that they can be read
+            self.scenario = self.setup.scenario
 
     @cached_property
+    def setup(self) -> ResolvedProblem:
+        """The resolved problem: model, parameter vector, actuation, statics at l(0), solver path (computed once)."""
+        return resolve(self.scenario, self._model)
+
+    @property
     def model(self) -> Model:
-        return self._model or load_model(**self.scenario.model_spec())
-
-    @cached_property
-    def setup(self) -> pipeline.Setup:
-        """The model, the parameter vector and the actuation (computed once)."""
-        return pipeline.setup(self.scenario, self.model)
+        return self.setup.model
 
     def statics(self) -> StaticsResult:
         """The static equilibrium at the actuators' start positions."""
         s = self.setup
-        l0 = np.asarray(s.act(0.0)[0]).ravel()
-        st = static_equilibrium(s.model, s.p, l0)
+        l0, st = s.l0, s.statics
         z = np.zeros(s.model.n_q)
         u_end = np.asarray(s.model["cable_end_displacement"](st.q, z, l0, 0 * l0, 0 * l0, s.p)).ravel()
         pose = {k: float(st.q[s.model.q_names.index(k)]) for k in s.model.pose_names}
@@ -318,7 +318,7 @@ class Simulation:
     def modes(self) -> ModalResult:
         """Undamped modes about the static state, actuators held."""
         s = self.setup
-        return modal_analysis(s.model, s.p, np.asarray(s.act(0.0)[0]).ravel())
+        return modal_analysis(s.model, s.p, s.l0)
 
     def sensitivities(
         self, parameters: Sequence[str], outputs: Sequence[str], mode: str = "forward", history: bool = False
@@ -355,7 +355,9 @@ class Simulation:
                 "DAE paths, and the condensed model has no DAE path; use reduction = 'none' (--set reduction=none), "
                 "or condensation-check to set the condensed model beside the full one"
             )
-        runs = {m: Simulation(self.scenario, self.model, method=m).run(progress).ds for m in ("ode", "dae")}
+        # the DAE path runs IDAS, whatever integrator the ODE path is given
+        paths = {"ode": {}, "dae": {"integrator": "auto"}}
+        runs = {m: Simulation(self.scenario, self.model, method=m, **o).run(progress).ds for m, o in paths.items()}
         t_ode, t_dae = runs["ode"].tension.values, runs["dae"].tension.values
         return {
             "max_tension_difference_relative": float(np.abs(t_ode - t_dae).max() / np.abs(t_dae).max()),

@@ -20,9 +20,9 @@ import pytest
 from cableswing import Simulation, load_case
 from cableswing.analysis import exact_references as exact
 from cableswing.analysis.condensation_check import condensed_frequencies
-from cableswing.analysis.modes import modal_analysis
 from cableswing.config.checks import ScenarioError
 from cableswing.core.model import load_model
+from cableswing.core.modes import modal_analysis
 
 CASE = {"basis": "enriched", "n": 2, "t_end": 1.5, "eta": 1e-4}  # across the profile's break at 1 s
 

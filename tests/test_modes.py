@@ -1,4 +1,4 @@
-"""Modal analysis (runtime/analysis/modes.py): both constraint variants, labels, and the exact variant's pendulums.
+"""Modal analysis (runtime/core/modes.py): both constraint variants, labels, and the exact variant's pendulums.
 
 Pendulum references for the exact constraints (symmetric layout, joints at
 the centroid's height z_i = 0, vertical cables of hanging length
@@ -20,8 +20,8 @@ import json
 import numpy as np
 import pytest
 
-from cableswing.analysis.modes import modal_analysis
 from cableswing.cli import main
+from cableswing.core.modes import modal_analysis
 
 from .conftest import PAPER, parameters
 

@@ -31,7 +31,7 @@ import numpy as np
 import pytest
 
 from cableswing.analysis import exact_references as exact
-from cableswing.analysis.modes import modal_analysis
+from cableswing.core.modes import modal_analysis
 
 from .conftest import PAPER, PAPER_SHEAVES, parameters
 

@@ -8,8 +8,8 @@ import xarray as xr
 from scipy.integrate import solve_ivp
 
 import cableswing as cs
-from cableswing.analysis.modes import modal_analysis
 from cableswing.analysis.residual_oscillation import residual_oscillation
+from cableswing.core.modes import modal_analysis
 from cableswing.core.statics import static_equilibrium
 
 

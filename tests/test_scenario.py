@@ -117,7 +117,10 @@ def test_default_joints_other_m():
         ({"model": {"I_c": [1.0, -1.0, 1.0]}}, ["model.I_c[1]", "> 0"]),
         ({"model": {"joints": [[0, 0, 0]]}}, ["model.joints", "4"]),
         ({"model": {"basis": "legendre"}}, ["model.basis = 'legendre'", "'paper', 'enriched'"]),
-        ({"model": {"constraint": "exact"}}, ["solver.method = 'ode'", "dae"]),
+        (
+            {"model": {"constraint": "exact"}, "solver": {"method": "ode"}},
+            ["model.constraint = 'exact' with solver.method = 'ode' is not a solver path", "solver.method = 'dae'"],
+        ),
         ({"model": {"cables": 3}}, ["actuators", "even"]),
         ({"solver": {"dt": 0.0}}, ["solver.dt = 0.0", "> 0"]),
         ({"solver": {"start": "cold"}}, ["solver.start = 'cold'", "'impulsive', 'translate', 'periodic'"]),
@@ -308,7 +311,6 @@ def test_name_override_moves_default_output_dir():
         ("t_start=0", "actuators.A.t_start = 0"),
         ("n=ten", "model.n = 'ten'"),
         ("nonsense", "KEY=VALUE"),
-        ("constraint=exact", "solver.method = 'ode'"),
         ("L=[7.0, 7.1]", "model.L"),
     ],
 )
@@ -316,6 +318,15 @@ def test_override_errors(override, fragment):
     with pytest.raises(ScenarioError) as err:
         apply_overrides(load_case("paper-swing"), [override])
     assert fragment in str(err.value)
+
+
+def test_an_unset_method_is_the_first_the_solver_paths_admit():
+    sc = load_case("paper-swing")
+    assert sc.solver.method == "ode" and apply_overrides(sc, ["constraint=exact"]).solver.method == "dae"
+    with pytest.raises(ScenarioError) as err:
+        apply_overrides(sc, ["constraint=exact", "solver=ode"])
+    assert str(err.value).startswith("model.constraint = 'exact' with solver.method = 'ode' is not a solver path")
+    assert "the allowed ones for model.constraint = 'exact' are: solver.method = 'dae'" in str(err.value)
 
 
 def test_parse_value():

@@ -142,9 +142,9 @@ def test_condensed_values_are_the_condensed_run(condensed):
 def test_unimplemented_combinations_are_refused():
     """Radau has no sensitivity equations here, and the DAE path none either: both say what to set instead."""
     sc = load_case("paper-swing").replace(n=1, t_end=0.2)
-    with pytest.raises(SensitivityError, match="solver.integrator = 'radau'.*set solver.integrator = 'cvodes'"):
+    with pytest.raises(SensitivityError, match="sensitivities = 'forward' with solver.integrator = 'radau' is not a"):
         Simulation(sc.replace(integrator="radau")).sensitivities(["E"], ["peak_tension"])
-    with pytest.raises(SensitivityError, match="solver.method = 'dae'.*drop solver=dae"):
+    with pytest.raises(SensitivityError, match="sensitivities = 'adjoint' with solver.method = 'dae'.*reduced ODE"):
         Simulation(sc.replace(solver="dae")).sensitivities(["E"], ["peak_tension"], mode="adjoint")
     with pytest.raises(SensitivityError, match="needs mode = 'forward'"):
         Simulation(sc.replace(reduction="condensed")).sensitivities(["E"], ["peak_tension"], "adjoint", True)
@@ -158,7 +158,7 @@ def test_bad_requests_are_refused():
         Simulation(sc).sensitivities(["t_start"], ["peak_tension"])
     with pytest.raises(SensitivityError, match="mode"):
         Simulation(sc).sensitivities(["E"], ["peak_tension"], mode="central")
-    with pytest.raises(SensitivityError, match="solver.method = 'dae'.*reduced ODE"):
+    with pytest.raises(SensitivityError, match="constraint = 'exact' with sensitivities = 'forward'.*reduced ODE"):
         Simulation(sc.replace(constraint="exact", solver="dae")).sensitivities(["E"], ["peak_tension"])
     with pytest.raises(SensitivityError, match="solver.method = 'dae'"):
         Simulation(sc.replace(solver="dae")).sensitivities(["E"], ["peak_tension"])

@@ -177,6 +177,19 @@ def test_studies_and_sweeps_tune_modes_shapers_as_a_simulation_does():
     assert run.ds.tension.shape[0] > 1
 
 
+def test_motion_design_tunes_modes_shapers_as_a_simulation_does():
+    """Optimization goes through the same resolve as Simulation: a zvd start tuned to the modes is filled in."""
+    sc = cs.load_case("paper-swing").replace(
+        n=2,
+        t_end=3.0,
+        **{"actuators.A": {"cables": [1, 2], "kind": "shaped", "frequencies": "modes", "base": {"kind": "paper"}}},
+    )
+    opt = cs.Optimization(sc, goal="paper-swing-start-coarse")
+    modes = cs.Simulation(sc).modes()
+    assert opt.scenario.actuators["A"]["frequencies"] == [modes.lowest("tilt about x"), modes.lowest("bounce")]
+    assert opt.inner_scenario().actuators["A"]["frequencies"] == opt.scenario.actuators["A"]["frequencies"]
+
+
 # --- a shaper must end within the run ------------------------------------------------------------------------
 
 

@@ -11,7 +11,7 @@ import time
 import pytest
 
 import cableswing as cs
-from cableswing.analysis.modes import to_dict
+from cableswing.core.modes import to_dict
 
 CLI = [sys.executable, "-m", "cableswing"]
 SMALL = ["--case", "paper-swing", "--set", "n=2", "--set", "t_end=0.5", "--set", "eta=1e-4"]

@@ -28,11 +28,11 @@ from ..config.checks import ScenarioError
 from ..config.scenario import Scenario
 from ..core import condensed
 from ..core.model import Model, load_model
+from ..core.modes import modal_analysis
 from ..core.pipeline import simulate
 from ..core.statics import static_equilibrium
 from .condensed_validity import scenario_validity
 from .converged import converged_reference, pose_difference, tension_difference
-from .modes import modal_analysis
 
 #: N; the condensed model's error on paper-swing against the converged model is 1.8 N with eta = 1e-4 s and
 #: 3.1 N undamped (core/condensed.py): above 5 N the cable vibration matters more than on the paper's rig

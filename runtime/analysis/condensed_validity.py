@@ -6,7 +6,7 @@ things the full model has:
 - the cables' dynamic amplification. A cable mode at f_c driven at f responds 1 / (1 - (f / f_c)^2) times
   its static response, so the quasi-static share misses about (f / f_c)^2 of the dynamic tension. f is the
   larger of the platform's highest mode and the excitation's bandwidth, f_c the lowest cable mode, both
-  from the full model's modal analysis (analysis/modes.py), the excitation's from the profiles' fields (or the
+  from the full model's modal analysis (core/modes.py), the excitation's from the profiles' fields (or the
   actuator rates' spectrum); the dynamic tension scale is the run's own largest |T - T_static|;
 - the ringing of an impulsive start (``solver.start = "impulsive"`` with v(0) != 0): the rope end jumps to
   v(0) while the platform stays, which launches a tension wave of Z |v(0)|, Z = sqrt(EA rho) the rope's
@@ -38,7 +38,7 @@ import xarray as xr
 from ..config.actuation import Actuation
 from ..config.profile_base import Profile
 from ..config.scenario import Scenario
-from .modes import ModalResult
+from ..core.modes import ModalResult
 
 #: share of the actuator rate's spectral energy below the excitation bandwidth
 BANDWIDTH_SHARE = 0.99

@@ -15,8 +15,8 @@ from ..config.checks import check_choice, check_integer
 from ..config.model_section import BASES, MAX_MODES
 from ..config.scenario import Scenario
 from ..core.model import load_model, require_models
+from ..core.modes import modal_analysis
 from . import exact_references as exact
-from .modes import modal_analysis
 from .sweep_runs import (
     check_not_condensed,
     check_sweep_values,

@@ -59,17 +59,16 @@ import numpy as np
 import xarray as xr
 
 from .. import interrupts
-from ..config.integrator_choice import choose_integrator
 from ..config.ranges import RangesError, StudyParameter, apply_sample, load_ranges, parse_ranges
 from ..config.scenario import Scenario
 from ..core.condensed_runs import CondensedRuns, structure_key
 from ..core.model import Model, load_model
 from ..core.pipeline import simulate
+from ..core.resolve import resolve
 from ..io.analysis_figures import plot_study_indices
 from ..io.result_folder import check_writable, writer_lock
 from ..io.results import write_netcdf
 from .outputs import evaluate_outputs, expand_outputs, output_unit
-from .shaper_tuning import tune_to_modes, untuned_actuators
 from .study_backends import (
     FAILED,
     OK,
@@ -532,17 +531,16 @@ def scenario_study(
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
         raise StudyError(f"seed = {seed!r}: expected an integer >= 0")
     require_package("SALib", f"a {method} study")
-    if untuned_actuators(scenario):
-        # a shaper is part of the rig's design: tuned once, to the nominal rig's modes, and held while the
-        # study varies the rig under it
-        spec = scenario.model_spec()
-        scenario = tune_to_modes(scenario, _model(spec["n"], spec["basis"], spec["constraint"], spec["sheaves"]))
+    # a shaper is part of the rig's design: tuned once, to the nominal rig's modes, and held while the study
+    # varies the rig under it; the integrator is the one "auto" names for a study
+    problem = resolve(scenario, purpose="study")
+    scenario = problem.scenario
     params = _parameters(ranges, scenario)
     names = tuple(expand_outputs(outputs, scenario.model.m, scenario.t_end))
     subject = {"scenario": scenario.to_dict(), "model": scenario.model_description("study")}
     d = StudyDefinition(method, params, samples, names, subject, seed, levels)
     if scenario.solver.method == "ode":  # the runs on what the record says: "auto" resolved for a study
-        scenario = scenario.replace(integrator=choose_integrator(scenario.model, scenario.solver, "study").name)
+        scenario = scenario.replace(integrator=problem.path.integrator)
     return d, SimulationEvaluator(scenario, params, names)
 
 

@@ -60,7 +60,7 @@ import numpy as np
 import xarray as xr
 
 from ..config.checks import ScenarioError
-from ..config.integrator_choice import choose_integrator
+from ..config.integrator_choice import solver_path
 from ..config.ranges import RangesError, StudyParameter, apply_sample, nominal, slots
 from ..config.scenario import Scenario
 from ..config.sections import SolverSection
@@ -71,7 +71,6 @@ from ..core.condensed import (
     condensed_scheme,
     data_function,
     pose_indices,
-    refuse_unless_condensable,
 )
 from ..core.initial_state import impulsive_velocities
 from ..core.integration_loop import chunk_integrators, on_grid, output_segments
@@ -413,16 +412,10 @@ def local_sensitivities(
         )
     if not parameters:
         raise SensitivityError("no parameters given: name at least one (e.g. E, m_c, amplitude)")
-    if sc.solver.method != "ode":
-        raise SensitivityError(
-            f"solver.method = {sc.solver.method!r}: sensitivities are computed through the reduced "
-            "ODE (CVODES) only; drop solver=dae (both paths integrate the same equations)"
-        )
-    if choose_integrator(sc.model, sc.solver, "sensitivities").name != "cvodes":
-        raise SensitivityError(
-            f"solver.integrator = {sc.solver.integrator!r}: sensitivities run through CVODES "
-            "(its forward and adjoint sweeps); set solver.integrator = 'cvodes' or 'auto'"
-        )
+    try:  # the solver paths with sensitivities: the reduced ODE (full or condensed) on CVODES
+        solver_path(sc.model, sc.solver, "sensitivities", sensitivities=mode)
+    except ScenarioError as exc:
+        raise SensitivityError(str(exc)) from None
     try:
         for name in parameters:
             slots(sc, name)
@@ -430,8 +423,6 @@ def local_sensitivities(
         raise SensitivityError(str(exc).replace("study parameter", "sensitivity parameter")) from None
     model = model or load_model(**sc.model_spec())
     outputs = expand_outputs(outputs, model.m, sc.t_end)
-    if sc.model.reduction == "condensed":
-        refuse_unless_condensable(model, sc.solver.method)
     tic = _time.perf_counter()
     # the nominal run (the compiled runtime, on the sweeps' integrator): values, and where each output is
     ds = simulate(sc.replace(integrator="cvodes"), model=model)

@@ -9,7 +9,7 @@ would lose its phase over a long window):
    spline;
 2. the platform pose (x, y, z, alpha, beta, gamma) and the reference are
    projected onto the pose part of the platform modes of
-   :func:`~cableswing.analysis.modes.modal_analysis` (least squares), giving
+   :func:`~cableswing.core.modes.modal_analysis` (least squares), giving
    modal coordinates r_k(t) and their quasi-static r_k^qs(t);
 3. the steady forced response of mode k lags the quasi-static one by
    r_k^qs'' / omega_k^2 (the next term, of relative size (f / f_k)^4, is
@@ -39,8 +39,8 @@ from scipy.interpolate import CubicSpline, make_interp_spline
 from ..config.checks import ScenarioError, check_number
 from ..config.scenario import Scenario
 from ..core.model import Model, load_model
+from ..core.modes import ModalResult, modal_analysis
 from ..core.statics import static_equilibrium
-from .modes import ModalResult, modal_analysis
 
 #: the platform modes whose residual is reported: the lowest of each label
 PLATFORM_LABELS = ("tilt about x", "tilt about y", "bounce", "sway x", "sway y", "yaw")

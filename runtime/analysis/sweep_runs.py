@@ -24,10 +24,8 @@ import numpy as np
 from ..config.checks import ScenarioError
 from ..config.scenario import Scenario
 from ..core.integration_loop import SlackCableError, SolverError
-from ..core.model import load_model
 from ..core.pipeline import simulate
 from ..errors import CableswingError
-from .shaper_tuning import tune_to_modes, untuned_actuators
 
 MEASURES = ("tension_range", "tension_max", "tension_min", "peak_roll")
 
@@ -75,12 +73,10 @@ class Run:
 
 
 def run_one(sc: Scenario, **changes) -> Run:
-    """Simulate ``sc.replace(**changes)``; a failure is recorded, not raised."""
+    """Simulate ``sc.replace(**changes)`` (resolved as every run is: shapers tuned to this run's own model);
+    a failure is recorded, not raised."""
     try:
-        run = sc.replace(**changes)
-        if untuned_actuators(run):  # as cs.Simulation does: shapers tuned to this run's own model
-            run = tune_to_modes(run, load_model(**run.model_spec()))
-        ds = simulate(run)
+        ds = simulate(sc.replace(**changes))
     except (SlackCableError, SolverError, ValueError) as exc:
         return Run(changes, error=f"{type(exc).__name__}: {exc}")
     return Run(changes, ds, wall_s=float(ds.attrs["solve_wall_s"]))

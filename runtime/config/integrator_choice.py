@@ -17,6 +17,8 @@ Examples
 >>> long_rope = sc.replace(L=300.0, A=7.5e-4, rho=6.0, m_c=3e4)
 >>> choose_integrator(long_rope.model, long_rope.solver).describe()
 'cvodes (auto: undamped, paper basis, fastest cable mode 385 rad/s)'
+>>> solver_path(sc.model, sc.solver)
+SolverPath(method='ode', integrator='radau', reduction='none', constraint='linear', sensitivities='none')
 >>> damped = long_rope.replace(eta=1e-4)
 >>> choose_integrator(damped.model, damped.solver).describe()
 'radau (auto: damped, eta = 0.0001 s)'
@@ -30,6 +32,7 @@ from dataclasses import dataclass
 from .checks import ScenarioError
 from .model_section import ModelSection
 from .sections import SolverSection
+from .solver_paths import SolverPath, check_combination
 
 #: rad/s: undamped, on the paper basis, Radau above it and CVODES below it (:func:`choose_integrator`); the
 #: measured cases lie at 385 rad/s (300 m rope, n = 10: CVODES faster) and 2.06e4 rad/s (the paper's rig,
@@ -101,3 +104,21 @@ def choose_integrator(model: ModelSection, solver: SolverSection, purpose: str =
             "radau", f"auto: undamped, paper basis, fastest cable mode {w:.3g} rad/s > {STIFF_CABLE_MODE:.0e}"
         )
     return IntegratorChoice("cvodes", f"auto: undamped, {model.basis} basis, fastest cable mode {w:.3g} rad/s")
+
+
+def solver_path(
+    model: ModelSection, solver: SolverSection, purpose: str = "run", sensitivities: str = "none"
+) -> SolverPath:
+    """The row a run of this model with these solver settings takes, for ``purpose`` (``"run"``,
+    ``"sensitivities"``, ``"study"``: :data:`~cableswing.config.integrator_choice.PURPOSES`)."""
+    row = {
+        "method": solver.method,
+        "integrator": solver.integrator,
+        "reduction": model.reduction,
+        "constraint": model.constraint,
+        "sensitivities": sensitivities,
+    }
+    check_combination(**row)
+    row["integrator"] = choose_integrator(model, solver, purpose).name
+    check_combination(**row)
+    return SolverPath(**row)

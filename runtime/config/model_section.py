@@ -30,6 +30,7 @@ import numpy as np
 
 from .checks import ScenarioError, check_choice, check_integer, check_keys, check_number, check_table, is_list
 from .read_only import freeze
+from .solver_paths import check_combination
 
 BASES = ("paper", "enriched")
 #: model.n where a scenario does not give it, by basis. The enriched basis holds the cables' static shape
@@ -157,7 +158,7 @@ def resolve_model(raw: Mapping) -> ModelSection:
         "cables": check_integer("model.cables", cfg["cables"], high=MAX_CABLES),
         "reduction": check_choice("model.reduction", cfg["reduction"], REDUCTIONS),
     }
-    check_reduction(out["reduction"], out["constraint"])
+    check_combination(reduction=out["reduction"], constraint=out["constraint"])
     m = out["cables"]
     for key, (low, open_) in PER_CABLE.items():
         out[key] = _per_cable(f"model.{key}", cfg[key], m, low=low, low_open=open_)
@@ -226,20 +227,6 @@ def _taut_layout(shape: tuple[tuple[float, float], ...]) -> bool:
         method="highs",
     )
     return res.status == 0 and -res.fun >= 1e-9
-
-
-def check_reduction(reduction: str, constraint: str, method: str = "ode") -> None:
-    """The condensed model needs the linear constraints and the ODE path, on either integrator (core/condensed.py)."""
-    if reduction == "condensed" and constraint != "linear":
-        raise ScenarioError(
-            f"model.reduction = 'condensed' needs model.constraint = 'linear', got {constraint!r}: "
-            "only a constant constraint Jacobian gives an affine static response of the cables"
-        )
-    if reduction == "condensed" and method != "ode":
-        raise ScenarioError(
-            f"model.reduction = 'condensed' runs on solver.method = 'ode' only, got {method!r}: "
-            "the condensed model keeps no constraint for a DAE to hold"
-        )
 
 
 def _expand(value, m: int) -> list:

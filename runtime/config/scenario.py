@@ -42,7 +42,7 @@ from .actuation import Actuation, actuation_from_config, paper_actuation
 from .checks import ScenarioError, check_keys, check_number, check_string, check_table
 from .input_shapers import check_duration
 from .integrator_choice import choose_integrator
-from .model_section import ModelSection, check_reduction, resolve_model
+from .model_section import ModelSection, resolve_model
 from .parameters import parameter_vector
 from .profiles import FROM_MODES, Profile
 from .read_only import freeze
@@ -207,8 +207,7 @@ def scenario_from_dict(raw: Mapping, *, name: str | None = None, base_dir: Path 
     model = resolve_model(raw.get("model", {}))
     actuators = freeze(_resolve_actuators(raw.get("actuators"), model.m, base_dir))
     _check_shapers(actuators, t_end)
-    solver = resolve_solver(raw.get("solver", {}), t_end, model.constraint)
-    check_reduction(model.reduction, model.constraint, solver.method)
+    solver = resolve_solver(raw.get("solver", {}), t_end, model.constraint, model.reduction)
     sc = Scenario(
         name=name,
         t_end=t_end,

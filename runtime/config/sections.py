@@ -32,6 +32,7 @@ from .checks import (
     check_table,
 )
 from .model_section import section_defaults
+from .solver_paths import check_combination, default_method
 
 METHODS = ("ode", "dae")
 #: the start: static equilibrium at l(0) with consistent velocities of least energy ("impulsive") or with the
@@ -97,11 +98,15 @@ def _output_step(dt, t_end: float) -> float:
     return dt
 
 
-def resolve_solver(raw: Mapping, t_end: float, constraint: str) -> SolverSection:
-    """The ``[solver]`` table, checked against ``t_end`` and the constraint variant, defaults filled in."""
+def resolve_solver(raw: Mapping, t_end: float, constraint: str, reduction: str = "none") -> SolverSection:
+    """The ``[solver]`` table, checked against ``t_end`` and the model's constraint and reduction, defaults filled
+    in; an unset ``method`` is the first the solver paths admit (config/solver_paths.py: "ode" where it runs)."""
     defaults = section_defaults(SolverSection)
     check_keys("solver", check_table("solver", raw), defaults)
     cfg = {**defaults, **raw}
+    if "method" not in raw:
+        integrator = check_choice("solver.integrator", cfg["integrator"], INTEGRATORS)
+        cfg["method"] = default_method(constraint, reduction, integrator)
     out = SolverSection(
         method=check_choice("solver.method", cfg["method"], METHODS),
         # below 10 machine epsilons no integrator can meet it (RADAU5 refuses rtol <= 10 uround)
@@ -121,17 +126,7 @@ def resolve_solver(raw: Mapping, t_end: float, constraint: str) -> SolverSection
         max_samples=check_integer("solver.max_samples", cfg["max_samples"]),
     )
     _check_samples(out, t_end)
-    if out.integrator == "radau" and out.method != "ode":
-        raise ScenarioError(
-            f"solver.integrator = 'radau' with solver.method = {out.method!r}: Radau integrates the reduced ODE "
-            "only (the DAE path, kept to cross-check it, runs IDAS); set solver.method = 'ode' or "
-            "solver.integrator = 'cvodes'"
-        )
-    if out.method == "ode" and constraint == "exact":
-        raise ScenarioError(
-            "solver.method = 'ode' needs model.constraint = 'linear': the exact constraint has no "
-            "ODE reduction (docs/model.md section 6); set solver.method = 'dae'"
-        )
+    check_combination(method=out.method, integrator=out.integrator, reduction=reduction, constraint=constraint)
     return out
 
 

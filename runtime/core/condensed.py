@@ -51,6 +51,7 @@ import numpy as np
 
 from ..config.checks import ScenarioError
 from ..config.sections import SCHEMES, SolverSection
+from ..config.solver_paths import check_combination
 from . import radau
 from .compiled import model_functions
 from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
@@ -70,17 +71,8 @@ def pose_indices(model: Model) -> list[int]:
 
 
 def refuse_unless_condensable(model: Model, method: str = "ode") -> None:
-    """ScenarioError unless the condensation applies: linear constraints, the ODE path."""
-    if model.constraint != "linear":
-        raise ScenarioError(
-            f"model.reduction = 'condensed' needs model.constraint = 'linear' (model {model.name} has "
-            f"'{model.constraint}'): the static response is affine only for a constant constraint Jacobian"
-        )
-    if method != "ode":
-        raise ScenarioError(
-            f"model.reduction = 'condensed' runs on the ODE path only, not solver.method = {method!r}: "
-            "the condensed model has no constraints left to keep in a DAE"
-        )
+    """ScenarioError unless the solver paths have the condensation for this model's constraint and ``method``."""
+    check_combination(reduction="condensed", constraint=model.constraint, method=method)
 
 
 class CableStatics:

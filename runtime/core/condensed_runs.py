@@ -55,8 +55,8 @@ from .condensed import (
 from .initial_state import initial_velocities
 from .integration_loop import Trajectory, integrator_options, output_segments, run_chunks
 from .model import Model
-from .pipeline import check_sheaves_stay_on_cable
 from .reduced_ode import SLACK_SCALE, WORK_SCALE, n_integrals
+from .resolve import check_sheaves_stay_on_cable
 from .slack import CONDENSED_NOTE, assess, ode_advance
 from .statics import static_equilibrium
 

@@ -4,10 +4,11 @@
 its own, so that the :class:`cableswing.Simulation` driver, the analyses and
 the benchmarks time or reuse one phase without re-typing the others:
 
-1. :func:`setup`: the generated model, the parameter vector, the actuation;
-2. :func:`start`: the static equilibrium at l(0) and the start velocities;
-3. :func:`run`: the integration (CVODES, Radau or IDAS: ``sc.solver``, "auto" resolved by
-   :func:`~cableswing.config.integrator_choice.choose_integrator`);
+1. :func:`~cableswing.core.resolve.resolve`: the generated model, the parameter vector, the actuation, the
+   shapers tuned to the modes, the static equilibrium at l(0) and the solver path;
+2. :func:`start`: the start state and velocities;
+3. :func:`run`: the integration on the resolved solver path (CVODES, Radau or IDAS: ``sc.solver``, "auto"
+   resolved by :func:`~cableswing.config.integrator_choice.choose_integrator`);
 4. :func:`dataset`: everything derived from the trajectory, as a Dataset.
 
 Examples
@@ -24,21 +25,15 @@ import dataclasses
 import json
 import logging
 from contextlib import contextmanager
-from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 import xarray as xr
 
-from ..config.actuation import Actuation
-from ..config.checks import ScenarioError
-from ..config.integrator_choice import choose_integrator
 from ..config.scenario import Scenario
-from .condensed import integrate_condensed
-from .initial_state import initial_state, periodic_start
-from .integrate import integrate
-from .integration_loop import Trajectory, output_grid
-from .model import Model, load_model
+from .initial_state import initial_velocities, periodic_start
+from .integration_loop import Trajectory
+from .model import Model
+from .resolve import ResolvedProblem, integrator_function, resolve
 from .result_dataset import build_dataset, energy_balance
 from .rope_tension import (
     ENVELOPE_STATIONS,
@@ -48,62 +43,20 @@ from .rope_tension import (
     rope_variables,
     static_rope_tension,
 )
-from .statics import StaticState, static_equilibrium
+from .statics import StaticState
 
 log = logging.getLogger("cableswing")
 
 
-@dataclass
-class Setup:
-    """What every phase needs: the model, its parameter vector and the actuation (object and function)."""
-
-    scenario: Scenario
-    model: Model
-    p: np.ndarray
-    actuation: Actuation
-    act: ca.Function
-
-    @property
-    def breakpoints(self) -> tuple[float, ...]:
-        return self.actuation.breakpoints(self.scenario.t_end)
-
-
-def setup(sc: Scenario, model: Model | None = None) -> Setup:
-    """Load the model (unless given), build p and the actuation, and check the motion keeps every sheave on cable."""
-    model = model or load_model(**sc.model_spec())
-    actuation = sc.actuation()
-    act = actuation.function()
-    grid = output_grid(sc.t_end, sc.solver.dt)
-    check_sheaves_stay_on_cable(sc, np.asarray(act.map(len(grid))(grid)[0]).T)
-    return Setup(sc, model, sc.parameter_values(model.parameters), actuation, act)
-
-
-def check_sheaves_stay_on_cable(sc: Scenario, l: np.ndarray) -> None:
-    """Every sheave must touch cable material (0 < s - l < L) over the whole motion."""
-    L = sc.model.per_cable("L")
-    for i, s in enumerate(sc.model.sheave_positions()):
-        lo, hi = float(np.min(l[:, i])), float(np.max(l[:, i]))
-        if min(s) - hi <= 0 or max(s) - lo >= L[i]:
-            raise ScenarioError(
-                f"cable {i + 1}: the actuator moves it by l in [{lo:.4g}, {hi:.4g}] m, which "
-                f"pulls its end past a sheave (sheave_s = {s} m, L = {L[i]} m); reduce the "
-                "amplitude or move the sheaves"
-            )
-
-
-def start(s: Setup) -> tuple[StaticState, np.ndarray]:
+def start(s: ResolvedProblem) -> tuple[StaticState, np.ndarray]:
     """The start state of ``solver.start``: the static equilibrium at l(0) and consistent velocities, or
     (``periodic``) that equilibrium with q the steady swing's at t = 0; and the start velocities."""
     sc = s.scenario
     if sc.solver.start != "periodic":
-        return initial_state(s.model, s.p, s.act, sc.solver.start)
+        v0 = np.asarray(s.act(0.0)[1]).ravel()
+        return s.statics, initial_velocities(s.model, s.p, s.statics.q, s.l0, v0, sc.solver.start)
     q0, qd0 = periodic_start(sc, s.model, sc.solver.start_period)
-    return dataclasses.replace(static_state(s), q=q0), qd0
-
-
-def static_state(s: Setup) -> StaticState:
-    """The static equilibrium at l(0)."""
-    return static_equilibrium(s.model, s.p, np.asarray(s.act(0.0)[0], float).ravel())
+    return dataclasses.replace(s.statics, q=q0), qd0
 
 
 @contextmanager
@@ -129,13 +82,12 @@ def _progress_bar(t_end: float, enabled: bool):
         yield bar
 
 
-def run(s: Setup, st: StaticState, qd0: np.ndarray, progress: bool = False) -> Trajectory:
-    """Integrate from the start to t_end on the integrator :func:`choose_integrator` names (recorded in the
+def run(s: ResolvedProblem, st: StaticState, qd0: np.ndarray, progress: bool = False) -> Trajectory:
+    """Integrate from the start to t_end on the resolved solver path (its integrator recorded in the
     trajectory's stats); ``progress`` shows a bar of simulated time."""
-    sc, opts = s.scenario, s.scenario.solver
-    choice = choose_integrator(sc.model, opts)
+    sc, opts, choice = s.scenario, s.scenario.solver, s.choice
     if opts.method == "ode":
-        opts = dataclasses.replace(opts, integrator=choice.name)
+        opts = dataclasses.replace(opts, integrator=s.path.integrator)
     log.info(
         "%s: %s, %s on %s, t_end = %g s, rtol = %g",
         sc.name,
@@ -145,18 +97,19 @@ def run(s: Setup, st: StaticState, qd0: np.ndarray, progress: bool = False) -> T
         sc.t_end,
         opts.rtol,
     )
-    fn = integrate_condensed if sc.model.reduction == "condensed" else integrate
+    fn = integrator_function(s.path)
     with _progress_bar(sc.t_end, progress) as bar:
-        tr = fn(s.model, s.p, s.act, s.breakpoints, sc.t_end, st.q, qd0, opts, bar)
+        q0, qd0 = np.asarray(st.q, float), np.asarray(qd0, float)
+        tr = fn(s.model, np.asarray(s.p, float), s.act, s.breakpoints, sc.t_end, q0, qd0, opts, bar)
     tr.stats.update(integrator=choice.name, integrator_choice=choice.reason)
     return tr
 
 
-def dataset(s: Setup, st: StaticState, tr: Trajectory) -> xr.Dataset:
+def dataset(s: ResolvedProblem, st: StaticState, tr: Trajectory) -> xr.Dataset:
     """The result Dataset of a trajectory, with the scenario and the energy balance in its attributes."""
     sc = s.scenario
     if sc.solver.start == "periodic":  # st holds the swing's start: the static references are at rest
-        st = static_state(s)
+        st = s.statics
     attrs = {
         "scenario": sc.to_dict(),
         "start": start_description(sc),
@@ -180,7 +133,7 @@ def start_description(sc: Scenario) -> str:
     return f"static equilibrium at l(0), {sc.solver.start} velocities"
 
 
-def with_rope_tension(ds: xr.Dataset, s: Setup, st: StaticState, tr: Trajectory) -> xr.Dataset:
+def with_rope_tension(ds: xr.Dataset, s: ResolvedProblem, st: StaticState, tr: Trajectory) -> xr.Dataset:
     """The rope's tension field (:mod:`cableswing.core.rope_tension`) added to a result Dataset."""
     l, v, a = (np.asarray(x).T for x in s.act.map(len(tr.time))(tr.time[None, :]))
     motion = RopeMotion(l, v, a, tr.q, tr.qd, tr.qdd, tr.tension)
@@ -196,7 +149,7 @@ def with_rope_tension(ds: xr.Dataset, s: Setup, st: StaticState, tr: Trajectory)
 
 
 def simulate(sc: Scenario, model: Model | None = None, progress: bool = False) -> xr.Dataset:
-    """All phases: static equilibrium at t = 0, then integrate; returns the result Dataset."""
-    s = setup(sc, model)
+    """All phases: the resolved problem (statics at t = 0), then integrate; returns the result Dataset."""
+    s = resolve(sc, model)
     st, qd0 = start(s)
     return dataset(s, st, run(s, st, qd0, progress))

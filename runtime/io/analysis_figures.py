@@ -17,7 +17,7 @@ def plot_modes(res, path, count: int = 6) -> Path:
 
     Parameters
     ----------
-    res : cableswing.analysis.modes.ModalResult (or anything with its attributes and methods)
+    res : cableswing.core.modes.ModalResult (or anything with its attributes and methods)
     path : path-like
         PNG to write.
     count : int

@@ -25,7 +25,7 @@ import numpy as np
 from ..config.checks import ScenarioError
 from ..config.profiles import FROM_MODES
 from ..config.scenario import Scenario
-from ..core.model import Model
+from .model import Model
 from .modes import ModalResult, modal_analysis
 
 

@@ -43,9 +43,9 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..config.checks import ScenarioError
-from ..core.model import Model
-from ..core.reduced_ode import Reduction
-from ..core.statics import held_coordinates, static_equilibrium
+from .model import Model
+from .reduced_ode import Reduction
+from .statics import held_coordinates, static_equilibrium
 
 #: label of a mode whose kinetic energy is mostly in this platform coordinate
 POSE_LABELS = {
