@@ -38,6 +38,8 @@ from .config.cases import as_scenario
 from .config.checks import ScenarioError, unknown_key_message
 from .config.scenario import Scenario
 from .config.scenario_keys import SOLVER_KEYS
+from .config.sections import METHODS
+from .config.solver_paths import check_combination
 from .core import pipeline
 from .core.integration_loop import SlackCableError, Trajectory
 from .core.model import Model
@@ -347,14 +349,13 @@ class Simulation:
 
     def crosscheck(self, progress: bool = False) -> dict:
         """The ODE path against the DAE path: largest tension difference and the DAE's constraint drift."""
-        if self.scenario.model.constraint != "linear":
-            raise ScenarioError("crosscheck compares the ODE and DAE paths, which needs model.constraint = 'linear'")
-        if self.scenario.model.reduction != "none":
-            raise ScenarioError(
-                f"model.reduction = {self.scenario.model.reduction!r}: crosscheck compares the full model's ODE and "
-                "DAE paths, and the condensed model has no DAE path; use reduction = 'none' (--set reduction=none), "
-                "or condensation-check to set the condensed model beside the full one"
-            )
+        m = self.scenario.model
+        try:  # both methods on this model, as the solver paths have them
+            for method in METHODS:
+                check_combination(method=method, reduction=m.reduction, constraint=m.constraint)
+        except ScenarioError as exc:
+            hint = "; condensation-check sets the condensed model beside the full one" if m.reduction != "none" else ""
+            raise ScenarioError(f"crosscheck compares one model's ODE and DAE paths: {exc}{hint}") from None
         # the DAE path runs IDAS, whatever integrator the ODE path is given
         paths = {"ode": {}, "dae": {"integrator": "auto"}}
         runs = {m: Simulation(self.scenario, self.model, method=m, **o).run(progress).ds for m, o in paths.items()}

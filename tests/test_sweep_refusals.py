@@ -86,7 +86,8 @@ def test_crosscheck_on_the_condensed_model_is_refused_before_any_run(tmp_path):
         *CONDENSED,
         tmp_path=tmp_path,
         out_option=False,
-        message="model.reduction = 'condensed': crosscheck compares the full model's ODE and DAE paths",
+        message="crosscheck compares one model's ODE and DAE paths: model.reduction = 'condensed' with solver.method "
+        "= 'dae' is not a solver path",
     )
     assert wall < 30  # nothing integrated (the ODE run came first and took its time before)
 
