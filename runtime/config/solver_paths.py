@@ -35,22 +35,19 @@ class SolverPath(NamedTuple):
     sensitivities: str  # "none" | "forward" | "adjoint" (analysis/local_sensitivity.py)
 
 
-#: every solver path there is; the ODE rows first, so that an unset solver.method takes "ode" where it can
-SOLVER_PATHS = tuple(
-    SolverPath(*row)
-    for row in (
-        ("ode", "cvodes", "none", "linear", "none"),
-        ("ode", "cvodes", "none", "linear", "forward"),
-        ("ode", "cvodes", "none", "linear", "adjoint"),
-        ("ode", "radau", "none", "linear", "none"),
-        ("ode", "cvodes", "condensed", "linear", "none"),
-        ("ode", "cvodes", "condensed", "linear", "forward"),
-        ("ode", "cvodes", "condensed", "linear", "adjoint"),
-        ("ode", "radau", "condensed", "linear", "none"),
-        ("dae", "idas", "none", "linear", "none"),
-        ("dae", "idas", "none", "exact", "none"),
-    )
+#: the solver paths, each line with the sensitivities it has; the ODE lines first, so that an unset
+#: solver.method takes "ode" where it can
+TABLE = (
+    # method, integrator, reduction, constraint, sensitivities
+    ("ode", "cvodes", "none", "linear", ("none", "forward", "adjoint")),
+    ("ode", "radau", "none", "linear", ("none",)),
+    ("ode", "cvodes", "condensed", "linear", ("none", "forward", "adjoint")),
+    ("ode", "radau", "condensed", "linear", ("none",)),
+    ("dae", "idas", "none", "linear", ("none",)),
+    ("dae", "idas", "none", "exact", ("none",)),
 )
+#: every solver path there is, one per sensitivities value: the rows every check and the dispatch look up
+SOLVER_PATHS = tuple(SolverPath(*row[:4], mode) for row in TABLE for mode in row[4])
 #: each column's key, as a scenario (or the sensitivities' ``mode``) names it
 KEYS = {
     "method": "solver.method",
@@ -63,8 +60,8 @@ KEYS = {
 ORDER = ("reduction", "constraint", "sensitivities", "integrator", "method")
 #: why a pair of settings has no path, where the table alone does not say
 WHY = {
-    frozenset({("method", "ode"), ("constraint", "exact")}): "the exact constraint has no ODE reduction "
-    "(docs/model.md section 6)",
+    frozenset({("method", "ode"), ("constraint", "exact")}): "the exact constraint has no ODE reduction: "
+    "docs/model.md section 6",
     frozenset({("reduction", "condensed"), ("constraint", "exact")}): "only a constant constraint Jacobian "
     "gives an affine static response of the cables",
     frozenset({("reduction", "condensed"), ("method", "dae")}): "the condensed model keeps no constraint for a "
