@@ -27,7 +27,6 @@ from .config.cases import as_scenario, load_scenario
 from .config.checks import ScenarioError
 from .config.goals import Goal, load_goal
 from .config.scenario import Scenario
-from .core.model import load_model
 from .core.motion_plant import (
     actuator_map,
     condensed_plant,
@@ -200,8 +199,8 @@ class Optimization:
         if any(p is not None for p in self.starts) or points is None or (lo <= 0 and hi == math.inf):
             return
         sc = self.inner_scenario()
-        model = load_model(**sc.model_spec())
         try:
+            model = resolve(sc).model
             ten = np.array([rest_statics(sc, model, l0).tension for l0 in points])
         except StaticsError:
             return  # no equilibrium somewhere in the stroke: the start's tensions are not known, so not refused
@@ -270,7 +269,7 @@ class Optimization:
         """Build the inner model, find the steady swing, solve; the result replays and saves itself."""
         wall0 = time.perf_counter()
         sc = self.inner_scenario()
-        model = load_model(**sc.model_spec())
+        model = resolve(sc).model
         plant = condensed_plant(sc, model, self.s_join[:, 0])
         x_join = self._orbit(sc, model, plant, self.targets, self.period, self.s_join)
         if any(p is not None for p in self.starts):
