@@ -24,12 +24,10 @@ import numpy as np
 from .analysis.actuator_chain import binding_limits, first_feasible_time, shortest_time, solve_chain
 from .analysis.dense_replay import POINTS, solve_within_limits
 from .analysis.motion_ocp import Problem, Sample, Solution, interval_function, simulate_intervals
-from .analysis.shaper_tuning import tune_to_modes, untuned_actuators
 from .config.cases import as_scenario, load_scenario
 from .config.checks import ScenarioError
 from .config.goals import Goal, load_goal
 from .config.scenario import Scenario
-from .core.model import load_model
 from .core.motion_plant import (
     actuator_map,
     condensed_plant,
@@ -38,6 +36,8 @@ from .core.motion_plant import (
     rest_state,
     rest_statics,
 )
+from .core.resolve import resolve
+from .core.shaper_tuning import untuned_actuators
 from .core.statics import StaticsError
 from .io.atomic import atomic_path
 from .io.optimization_figures import plot_versus_all
@@ -67,8 +67,8 @@ def steady_period(profiles: list, where: str) -> float:
 def completed_scenario(scenario: Scenario) -> Scenario:
     """The scenario as the inner model's runs see it: shaped profiles with frequencies = "modes" tuned to the
     model's own modes, as cs.Simulation fills them in (the only step here that loads a model)."""
-    if untuned_actuators(scenario):
-        return tune_to_modes(scenario, load_model(**scenario.model_spec()))
+    if untuned_actuators(scenario):  # frequencies = "modes" filled in, as every driver's resolve does
+        return resolve(scenario).scenario
     return scenario
 
 
@@ -248,8 +248,8 @@ class Optimization:
         if any(p is not None for p in self.actuators.starts) or points is None or (lo <= 0 and hi == math.inf):
             return
         sc = self.inner_scenario()
-        model = load_model(**sc.model_spec())
         try:
+            model = resolve(sc).model
             ten = np.array([rest_statics(sc, model, l0).tension for l0 in points])
         except StaticsError:
             return  # no equilibrium somewhere in the stroke: the start's tensions are not known, so not refused
@@ -317,7 +317,7 @@ class Optimization:
         wall0 = time.perf_counter()
         t_min = self.check()
         sc = self.inner_scenario()
-        model = load_model(**sc.model_spec())
+        model = resolve(sc).model
         a, g = self.actuators, self.goal
         plant = condensed_plant(sc, model, a.s_join[:, 0])
         states = {"x_start": self._start_state(sc, model, plant), "s_start": a.s_start, "s_join": a.s_join}
