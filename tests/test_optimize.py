@@ -251,7 +251,7 @@ def test_building_an_optimization_solves_nothing(monkeypatch):
     def never(*args, **kwargs):
         raise AssertionError("a linear programme was solved")
 
-    for name in ("solve_chain", "shortest_time", "rest_statics", "load_model"):
+    for name in ("solve_chain", "shortest_time", "rest_statics", "resolve"):
         monkeypatch.setattr(optimization, name, never)
     # a start-up too short for the jerk limit: the linear programmes find it, in check(), not when built
     opt = cs.Optimization(cs.load_case("paper-swing"), goal=goal_from_dict(start_goal(t_s=0.5, **{"limits.jerk": 0.5})))

@@ -66,3 +66,14 @@ def test_amplitude_study_result_saves_and_plots(tmp_path):
     record = json.loads((tmp_path / "amp" / "amplitude_study.json").read_text())
     assert record["overrides"] == ["t_end=0.5"] and record["rows"][0]["amplitude_m"] == 0.1
     assert (tmp_path / "amp" / "amplitude_study.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("integrator", ["cvodes", "radau"])
+def test_an_amplitude_study_runs_on_its_own_path_whatever_the_scenarios_integrator(integrator):
+    """Both variants run the DAE (the exact constraint has no ODE); a scenario's ODE integrator does not stop them,
+    and the runs equal those of a scenario that names none."""
+    sc = cs.load_case("paper-swing").replace(n=2, t_end=0.2)
+    named = cs.AmplitudeStudy(sc.replace(integrator=integrator), [0.1]).run(progress=None).rows[0]
+    plain = cs.AmplitudeStudy(sc, [0.1]).run(progress=None).rows[0]
+    assert not named["errors"]
+    assert named["relative_difference"] == plain["relative_difference"]

@@ -41,7 +41,9 @@ def amplitude_study(sc: Scenario, amplitudes, progress=print, key: str = "amplit
     amplitudes = check_amplitude_study(sc, amplitudes, key)
     rows, all_runs = [], []
     for amp in amplitudes:
-        runs = {c: run_one(sc, amplitude=float(amp), solver="dae", constraint=c) for c in ("linear", "exact")}
+        # the study's own path for both variants: a scenario's ODE integrator (cvodes, radau) has no DAE row
+        dae = {"solver": "dae", "integrator": "auto"}
+        runs = {c: run_one(sc, amplitude=float(amp), constraint=c, **dae) for c in ("linear", "exact")}
         all_runs += runs.values()
         row = {
             "amplitude_m": float(amp),
