@@ -57,6 +57,7 @@ _EXPORTS = {
     "Simulation": "simulation",
     "StaticsResult": "simulation",
     "Study": "study",
+    "StudyResult": "study",
     "Optimization": "optimization",
     "OptimizationResult": "optimization",
     "OptimizationError": "analysis.motion_ocp",
@@ -100,5 +101,5 @@ if TYPE_CHECKING:
     from .io.result_folder import ResultFolderError
     from .optimization import Optimization, OptimizationResult
     from .simulation import Result, Simulation, StaticsResult
-    from .study import Study
+    from .study import Study, StudyResult
     from .sweeps import AmplitudeStudy, AmplitudeStudyResult, ConvergenceStudy, ConvergenceStudyResult

@@ -37,7 +37,7 @@ from .analysis.condensation_check import REFERENCES, THRESHOLD_N
 from .analysis.condensed_validity import validity_text
 from .analysis.converged import BUDGET_S, TOLERANCE_N, converged_reference, ship_reference
 from .analysis.convergence_sweep import MODES
-from .analysis.global_sensitivity import PLOT_FILE, RESULT_FILE
+from .analysis.global_sensitivity import RESULT_FILE
 from .cli_text import fmt_kn, model_text, print_converged, print_study, print_summary, say
 from .config.cases import list_cases, load_case, load_scenario
 from .config.checks import ScenarioError
@@ -193,19 +193,16 @@ def cmd_study(args) -> int:
     outputs = [o.strip() for o in args.outputs.split(",") if o.strip()]
     study = Study(sc, args.ranges, args.method, args.samples, outputs, seed=args.seed)
     try:
-        ds = study.run(workers=args.workers, scheduler=args.scheduler, out=out, resume=args.resume)
+        res = study.run(workers=args.workers, scheduler=args.scheduler, out=out, resume=args.resume)
     except KeyboardInterrupt:
         print(
             f"cableswing: interrupted; the finished runs are in {out / RESULT_FILE}: rerun with --resume to continue",
             file=sys.stderr,
         )
         return 130
-    print_study(ds)
-    if "model" in ds.attrs:
-        print(f"model: {model_text(json.loads(ds.attrs['model']))}")
-    for name in (RESULT_FILE, PLOT_FILE):
-        if (out / name).exists():
-            print(f"wrote {out / name}")
+    print_study(res)
+    for f in res.files():
+        print(f"wrote {f}")
     return 0
 
 

@@ -8,13 +8,12 @@ from __future__ import annotations
 import json
 import sys
 
-import numpy as np
-
 from .analysis.condensed_validity import validity_text
 from .analysis.converged import converged_description
 from .analysis.error_estimate import estimate_text
 from .config.scenario import Scenario
 from .simulation import Result
+from .study import SHOWN, StudyResult
 
 
 def say(line: str) -> None:
@@ -72,28 +71,25 @@ def model_text(d: dict) -> str:
     )
 
 
-def print_study(ds) -> None:
-    a = json.loads(ds.attrs["analysis"])
-    failed = np.flatnonzero(ds.status.values == 2)
+def print_study(res: StudyResult) -> None:
+    s = res.summary()
     print(
-        f"{ds.attrs['method']} study: {ds.sizes['run']} runs, {failed.size} failed; "
-        f"{ds.attrs['wall_s']:.1f} s on {ds.attrs['backend']} ({ds.attrs['runs_per_s']:.2f} runs/s)"
+        f"{s['method']} study: {s['runs']} runs, {s['failed']} failed; "
+        f"{s['wall_s']:.1f} s on {s['backend']} ({s['runs_per_s']:.2f} runs/s)"
     )
-    for row in failed[:5]:
-        print(f"  run {row} failed: {ds.reason.values[row]}")
-    if a.get("note"):
-        print(f"analysis: {a['note']}")
-    names = ("S1", "ST") if ds.attrs["method"] == "sobol" else ("mu_star", "sigma")
-    if names[0] not in ds:
-        return
-    for out in ds.output.values:
-        print(f"{out} [{ds.unit.sel(output=out).values}]")
-        for par in ds.parameter.values:
-            vals = "  ".join(f"{n} {index_text(ds, n, out, par)}" for n in names)
-            print(f"  {par:24s} {vals}")
+    for f in s["failures"]:
+        print(f"  run {f['run']} failed: {f['reason']}")
+    if s["analysis"].get("note"):
+        print(f"analysis: {s['analysis']['note']}")
+    names = SHOWN[s["method"]]
+    for out, o in s["indices"].items():
+        print(f"{out} [{o['unit']}]")
+        for par, values in o["parameters"].items():
+            print(f"  {par:24s} " + "  ".join(f"{n} {index_text(values, n)}" for n in names))
+    if s["model"] is not None:
+        print(f"model: {model_text(s['model'])}")
 
 
-def index_text(ds, name: str, out: str, par: str) -> str:
-    value = f"{float(ds[name].sel(output=out, parameter=par)):10.4g}"
-    conf = f"{name}_conf"
-    return value + (f" +- {float(ds[conf].sel(output=out, parameter=par)):8.2g}" if conf in ds else "")
+def index_text(values: dict, name: str) -> str:
+    conf = values.get(f"{name}_conf")
+    return f"{values[name]:10.4g}" + (f" +- {conf:8.2g}" if conf is not None else "")

@@ -98,7 +98,7 @@ def test_a_failure_with_a_slack_cable_names_it(models):
 def test_a_study_over_heavy_platforms_runs_every_sample():
     """m_c from 5e5 to 1e6 kg: before, a third of the runs failed in the statics and the study gave no indices."""
     sc = load_case("paper-swing").replace(basis="enriched", n=1, t_end=0.2)
-    ds = Study(sc, {"m_c": {"low": 5e5, "high": 1e6}}, "morris", 2, ["peak_tension"], 0).run()
+    ds = Study(sc, {"m_c": {"low": 5e5, "high": 1e6}}, "morris", 2, ["peak_tension"], 0).run().ds
     assert ds.status.values.size == 4 and np.all(ds.status.values == OK)
     # actuator A starts at 1 s: over 0.2 s every cable holds its static share m_c g / 4
     np.testing.assert_allclose(ds.Y.values[:, 0], ds.X.values[:, 0] * PAPER["g"] / 4, rtol=1e-9)

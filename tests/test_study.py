@@ -119,7 +119,7 @@ def _parameters(sc, model) -> dict[str, float]:
 
 
 def run_study(sc, method, ranges, samples=2, outputs=("peak_tension",), seed=0, **run):
-    return Study(sc, ranges, method, samples, outputs, seed).run(**run)
+    return Study(sc, ranges, method, samples, outputs, seed).run(**run).ds
 
 
 def test_a_sample_sets_exactly_the_addressed_values(short, models):

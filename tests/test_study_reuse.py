@@ -87,7 +87,7 @@ def test_an_interrupted_condensed_study_resumes_to_the_one_run_result(short, tmp
         study.run(out=tmp_path, progress=False, callback=stop_after(4))
     cut = xr.load_dataset(tmp_path / RESULT_FILE)
     assert (cut.status.values != PENDING).sum() == 4
-    resumed = study.run(out=tmp_path, progress=False, resume=True, workers=2)
+    resumed = study.run(out=tmp_path, progress=False, resume=True, workers=2).ds
     d, _, one_run = evaluators(short, RANGES)
     assert (resumed.status.values == OK).all()
     assert np.array_equal(resumed.Y.values, np.array([one_run(x) for x in d.sample()]))
