@@ -13,7 +13,8 @@ gradient row come from ``benchmarks/study_bench.py`` and ``benchmarks/sensitivit
     .venv/bin/python benchmarks/targets.py [--quick] [--budget 300]
     make bench ARGS="--cases 6"                   # the same, within the benchmark suite
 
-The rows' numbers, measured: benchmarks/targets.json (the command that produced them is in it).
+Each run writes the rows' numbers to benchmarks/targets.json (results/targets-quick.json with ``--quick``), with
+the command and the machine that produced them.
 """
 
 from __future__ import annotations
@@ -46,10 +47,11 @@ class Row:
 
 
 #: the condensed rows at rtol 2e-7, where the default rtol 1e-6 gives several times the error for about the
-#: same integration time (the condensed CVODES points of benchmarks/time_to_accuracy.json)
+#: same integration time: the condensed CVODES points of benchmarks/time_to_accuracy.png, left panel
+#: (`.venv/bin/python benchmarks/time_to_accuracy.py` writes them to time_to_accuracy.json beside it)
 CONDENSED = {**CONDENSED_MODEL, "rtol": 2e-7}
 #: the same rows on the Radau IIA at the default rtol 1e-6, which reaches CVODES's error there in about half
-#: its time (the condensed points of benchmarks/time_to_accuracy.json, both integrators in one process)
+#: its time (the condensed points of benchmarks/time_to_accuracy.png, both integrators in one process)
 CONDENSED_RADAU = {**CONDENSED_MODEL, "integrator": "radau"}
 ROWS = (
     Row("condensed-radau-eta1e-4", "paper-swing, eta=1e-4, condensed, Radau", {"eta": 1e-4, **CONDENSED_RADAU},
@@ -155,9 +157,9 @@ def run(args) -> dict:
 def second_pass(runs: Runs, row: Row, res: dict) -> None:
     """A row of runs under 5 s timed again (fastest of 15) after all the rows, both passes kept, the faster counted.
 
-    This machine's speed drifts by up to 2x for minutes at a time (each row's two passes are its ``passes_s`` in
-    benchmarks/targets.json), and the repeats of one pass all fall within one such spell; two passes twenty
-    minutes apart do not. The row's own "today" baseline is timed again beside it, so
+    This machine's speed drifts for minutes at a time (how far: each row's two passes, its ``passes_s`` in the
+    benchmarks/targets.json a run writes), and the repeats of one pass all fall within one such spell; two passes
+    twenty minutes apart do not. The row's own "today" baseline is timed again beside it, so
     that its speed-up stays a ratio of runs made together.
     """
     sc, today = scenario(row.changes, runs.t_end), scenario(row.today, runs.t_end)

@@ -48,22 +48,24 @@ from ..io.results import write_netcdf
 #: static tension and 1e-5 of the deep-shaft stage's, below what either rig's instruments resolve.
 TOLERANCE_N = 1.0
 #: (n, rtol) up the ladder, atol = 1e-3 rtol (the integrators' state scale). Each step halves the modal
-#: truncation at least and tightens rtol tenfold, down to 1e-10: at rtol 1e-8 the integration error on
-#: paper-swing at n = 4 is about 0.05 N (1e-7: 0.41 N), so rtol is never what stops convergence.
+#: truncation at least and tightens rtol tenfold, down to 1e-10, so that rtol is not what stops convergence:
+#: the integrator's own error at each rtol (against the same model at rtol 1e-10) is the right panel of
+#: benchmarks/time_to_accuracy.png (`.venv/bin/python benchmarks/time_to_accuracy.py`).
 #: Levels whose model is not generated are skipped: n = 16 and 24 ship for the paper rig's linear constraints, and
-#: n = 32 (684 s to derive) is used where `--n 32 --out DIR` put it on CABLESWING_MODEL_PATH.
+#: n = 32 (its generator prints how long it took) is used where `--n 32 --out DIR` put it on CABLESWING_MODEL_PATH.
 LADDER = ((4, 1e-8), (8, 1e-9), (12, 1e-10), (16, 1e-10), (24, 1e-10), (32, 1e-10))
 ATOL_PER_RTOL = 1e-3
 #: s: the ladder does not start a level that it predicts would take its wall time past this. Undamped, the
-#: cables' ringing keeps the pointwise tensions moving (paper-swing: 4.3 to 4.6 N between n = 12 and any of
-#: n = 1, 2, 3, 4, 6 and 8), and each level costs more: on CVODES at rtol 1e-9, 33 s at n = 4, 113 s at n = 8
-#: and 1029 s at n = 12 (2 shared cores), so undamped the default stops at n = 8 on a quiet machine; damped,
-#: the long-rope rigs reach n = 16 or 24 within it (n = 24 takes 50 to 500 s with its library compiled or not,
-#: the machine quiet or loaded), and paper-swing converges at n = 8. `make references` gives the demo's 900 s.
+#: cables' ringing keeps the pointwise tensions moving while each level costs more, so the ladder stops early;
+#: damped, it gets further. What each shipped rig's reference reached, with every level's change and wall time,
+#: is kept in benchmarks/error_estimate_table.json (`reference`, `levels`; `.venv/bin/python
+#: benchmarks/error_estimate_table.py`): there paper-swing converged at n = 8 damped (0.17 N), and undamped
+#: moved 4.6 N from n = 4 to 8, levels of 145 s and 707 s, before the budget stopped it. `make references`
+#: gives the demo's 900 s.
 BUDGET_S = 300.0
-#: a level's wall time per doubling of n (with rtol tightened as the ladder does), to predict the next: measured
-#: 1.5 to 3.5 damped on the three shipped rigs and up to 9 undamped (paper-swing, n = 8 to 12), so a level is
-#: started only when it is likely to end in the budget
+#: a level's wall time per doubling of n (with rtol tightened as the ladder does), to predict the next, so that a
+#: level is started only when it is likely to end in the budget; the levels' wall times it is judged against are
+#: those of benchmarks/error_estimate_table.json (`levels`, per rig and damping)
 COST_GROWTH = 6.0
 POSE = ("x", "y", "z", "alpha", "beta", "gamma")
 #: the references shipped with the package (`make references` measures them): the demo's, which takes minutes

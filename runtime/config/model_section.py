@@ -34,12 +34,13 @@ from .solver_paths import check_combination
 
 BASES = ("paper", "enriched")
 #: model.n where a scenario does not give it, by basis. The enriched basis holds the cables' static shape
-#: exactly at any n, so n = 1 already has the platform frequencies right (3e-7) and, measured on paper-swing
-#: (20 s) against the converged model (enriched n = 16, CVODES rtol 1e-10; benchmarks/default_model.py), gives
-#: the converged tensions soonest: max |T - T_ref| 0.51 N at the default rtol 1e-6 with eta = 1e-4 s, where
-#: n = 2, 4 and 8 need rtol 1e-7 to 1e-8 for 0.5 to 1.6 N and run 1.2 to 12 times longer (cable modes to
-#: resolve), and the paper basis stays 4.0 to 4.5 kN off at every n <= 12 (a 1 % platform-frequency error
-#: drifting out of phase). The paper basis keeps the paper's n = 10 (paper-swing reproduces the paper).
+#: exactly at any n, so n = 1 already has the platform frequencies right where the paper basis's are off
+#: (`cableswing converge --case paper-swing --modes 1,10 --no-simulate` prints both against the exact values),
+#: and it gives the converged tensions soonest: benchmarks/default_model.py times every basis, n and rtol on
+#: paper-swing (20 s) against the converged model. The true errors on the shipped rigs are kept in
+#: benchmarks/error_estimate_table.json (`true_N`): on paper-swing with eta = 1e-4 s, 0.94 N for enriched n = 1
+#: and 3300 N for the paper basis at n = 10, its platform-frequency error drifting out of phase. The paper
+#: basis keeps the paper's n = 10 (paper-swing reproduces the paper).
 DEFAULT_N = {"enriched": 1, "paper": 10}
 DEFAULT_BASIS = "enriched"
 CONSTRAINTS = ("linear", "exact")
@@ -207,8 +208,9 @@ def _check_taut_equilibrium(joints: list[list[float]]) -> None:
         )
 
 
-# a study or a gradient validates the same layout, perhaps scaled (joint_radius), once per run: the programme
-# took 3 ms of a condensed run's 44 (paper-swing), and 1 s of a condensed gradient's 16 scenario changes
+# a study or a gradient validates the same layout, perhaps scaled (joint_radius), once per run: solved once per
+# shape, the programme leaves each run's scenario checks the time that
+# `.venv/bin/python benchmarks/study_bench.py --quick` prints as "apply_sample (scenario checks)" (ms per run)
 @lru_cache(maxsize=64)
 def _taut_layout(shape: tuple[tuple[float, float], ...]) -> bool:
     from scipy.optimize import linprog
