@@ -24,9 +24,10 @@ import sys
 from pathlib import Path
 
 # CVODES factorises its Newton matrices (about 100 x 100) with the OpenBLAS that CasADi bundles and loads with its
-# LAPACK plugin, on first use; at that size OpenBLAS's threads cost far more than they save (paper-swing n = 12,
-# eta = 1e-4 s, 2 s simulated: 1.25 s with its threads, 0.14 s with one). Set when cableswing is imported, before
-# the plugin loads; a value the user has set is kept.
+# LAPACK plugin, on first use; at that size OpenBLAS's threads cost more than they save: compare the integration
+# time that `OPENBLAS_NUM_THREADS=2 .venv/bin/cableswing simulate --case paper-swing --set n=12 --set eta=1e-4
+# --set t_end=2 --set integrator=cvodes --no-plots --out DIR` prints with the same at 1. Set when cableswing is
+# imported, before the plugin loads; a value the user has set is kept.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 

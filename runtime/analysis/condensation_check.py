@@ -34,8 +34,9 @@ from ..core.statics import static_equilibrium
 from .condensed_validity import scenario_validity
 from .converged import converged_reference, pose_difference, tension_difference
 
-#: N; the condensed model's error on paper-swing against the converged model is 1.8 N with eta = 1e-4 s and
-#: 3.1 N undamped (core/condensed.py): above 5 N the cable vibration matters more than on the paper's rig
+#: N; the condensed model's error on paper-swing against the converged model is 1.9 N with eta = 1e-4 s and
+#: 3.4 N undamped (`true_N` of the condensed rows in benchmarks/error_estimate_table.json): above 5 N the cable
+#: vibration matters more than on the paper's rig
 THRESHOLD_N = 5.0
 REFERENCES = ("same", "converged")
 #: omega^2 below this share of the largest is a rigid-body mode (x, y and yaw of the linear constraints)

@@ -71,15 +71,17 @@ def fastest_cable_mode(model: ModelSection) -> float:
 def choose_integrator(model: ModelSection, solver: SolverSection, purpose: str = "run") -> IntegratorChoice:
     """The integrator of a run of this model with these solver settings, for ``purpose`` (:data:`PURPOSES`).
 
-    "auto", measured (benchmarks/integrator_choice.json: paper-swing, 5 s, rtol 1e-6; the faster first):
+    "auto", measured (benchmarks/integrator_choice.json: paper-swing, 5 s, rtol 1e-6; integration wall time,
+    the faster first; `.venv/bin/python benchmarks/integrator_choice.py` measures it again):
     Radau for damped cables, where CVODES runs BDF, which the lightly damped oscillating cable modes hold to
-    low orders (paper n = 10 0.14 s against 0.75 s, enriched n = 8 0.15 against 0.71, enriched n = 1 0.03
-    against 0.27); Radau for the condensed model (0.008 s against 0.015) and for the enriched basis at n = 1
-    (undamped 0.27 s against 0.34: its Newton matrix is 10 x 10); CVODES (Adams) for undamped cables of
-    more modes, unless the basis is the paper's and its fastest cable mode is above :data:`STIFF_CABLE_MODE`:
-    without the static shape in the basis, the start rings every cable mode, and Adams resolves that ringing
-    for the whole run (paper n = 10 on the paper's rig: Radau 5.9 s against 28 s; enriched n = 8 there:
-    CVODES 17.8 s against 22.3; a 300 m rope, paper n = 10: CVODES 0.49 s against 0.75).
+    low orders (paper n = 10 0.19 s against 0.94 s, enriched n = 8 0.35 against 1.31, enriched n = 1 0.027
+    against 0.19); Radau for the condensed model (undamped 0.013 s against 0.040; damped the two are close,
+    0.0089 against CVODES's 0.0074) and for the enriched basis at n = 1 (undamped 0.44 s against 0.63: its
+    Newton matrix is 10 x 10); CVODES (Adams) for undamped cables of more modes, unless the basis is the
+    paper's and its fastest cable mode is above :data:`STIFF_CABLE_MODE`: without the static shape in the
+    basis, the start rings every cable mode, and Adams resolves that ringing for the whole run (paper n = 10
+    on the paper's rig: Radau 4.9 s against 21 s; enriched n = 8 there: CVODES 39 s against 48; a 300 m
+    rope, paper n = 10: CVODES 0.66 s against 1.1).
     """
     if solver.method == "dae":
         return IntegratorChoice("idas", "solver.method = 'dae'")
