@@ -85,9 +85,10 @@ MOVING_BREAKS = ("t_start", "t0", "duration")
 HISTORIES = ("tension", "alpha", "beta", "u_end")
 #: CVODES's adjoint stores a checkpoint every so many forward steps and, in the backward sweep, integrates
 #: forward again from each to rebuild the interpolation data; with more steps per checkpoint than a chunk
-#: takes, it keeps the data of the first pass instead. Measured on paper-swing (n = 10, eta = 1e-4 s, rtol
-#: 1e-6, peak at 3.9 s): CasADi's default 20 costs 4.5 s of CPU in CVODES, 10000 costs 3.7 s (the forward
-#: right-hand sides and Jacobians halved), at 10000 x 2 x 90 doubles (14 MB) of interpolation data
+#: takes, it keeps the data of the first pass instead, which spares the forward right-hand sides and Jacobians
+#: of the rebuild, at 10000 x 2 x 90 doubles (14 MB) of interpolation data on paper-swing at n = 10. What it
+#: saves against CasADi's default 20: the derivatives' time that `.venv/bin/cableswing sensitivity --case
+#: paper-swing --set basis=paper --set n=10 --set eta=1e-4 --params E --mode adjoint` prints, with this at each
 STEPS_PER_CHECKPOINT = 10000
 #: output-interval splits tried in turn when the backward sweep runs out of steps (:func:`_refined`)
 REFINEMENTS = (1, 4, 16, 64)
