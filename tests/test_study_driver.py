@@ -8,6 +8,7 @@ import xarray as xr
 
 import cableswing as cs
 import cableswing.analysis.global_sensitivity as global_sensitivity
+import cableswing.core.resolve as resolve
 import cableswing.study as study_module
 from cableswing.analysis.study_backends import StudyError
 from cableswing.cli import main
@@ -22,12 +23,13 @@ def no_model(monkeypatch):
     def never(*args, **kwargs):
         raise AssertionError("a model was loaded")
 
-    monkeypatch.setattr(global_sensitivity, "load_model", never)
+    for module in (resolve, global_sensitivity):  # the definition's (resolve's) and the runs' loads
+        monkeypatch.setattr(module, "load_model", never)
 
 
 def _shaped():
-    """A scenario whose shaper is tuned to the model's modes when its study's runs are defined: that loads a model.
-    n = 3, enriched: a model no other study test loads, so no process cache answers in place of the loader."""
+    """A scenario whose shaper is tuned to the model's modes when its study's runs are defined, on the model they
+    load; n = 3, enriched: a model no other study test loads, so no process cache answers in place of the loader."""
     shaped = {"cables": [1, 2], "kind": "shaped", "frequencies": "modes", "base": {"kind": "paper"}}
     return cs.load_case("paper-swing").replace(n=3, basis="enriched", t_end=1.0, eta=1e-4, **{"actuators.A": shaped})
 
