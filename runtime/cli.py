@@ -156,17 +156,24 @@ def _ints(option: str, text: str) -> list[int]:
 def cmd_amplitude_study(args) -> int:
     sc = _scenario(args)
     study = AmplitudeStudy(sc, _floats("--amplitudes", args.amplitudes), key="--amplitudes", overrides=args.set or [])
+    res, out, files = _run_sweep(study, args)
+    if not args.json:
+        for k, v in res.first_departures().items():
+            print(f"{k}: first over 1 % at amplitude {v if v is not None else 'none in the sweep'} m")
+        print("wrote " + ", ".join(str(out / f.name) for f in files))
+    return 0
+
+
+def _run_sweep(study, args):
+    """Run a sweep driver into its folder (whole or not at all); with --json, print its record.
+    Returns (result, folder, files written)."""
     out = Path(args.out or study.folder)
     with _folder(out) as tmp:
         res = study.run(progress=None if args.json else print)
         files = res.write(tmp)
     if args.json:
         print(res.to_json())
-    else:
-        for k, v in res.first_departures().items():
-            print(f"{k}: first over 1 % at amplitude {v if v is not None else 'none in the sweep'} m")
-        print("wrote " + ", ".join(str(out / f.name) for f in files))
-    return 0
+    return res, out, files
 
 
 def cmd_converge(args) -> int:
@@ -175,13 +182,8 @@ def cmd_converge(args) -> int:
     study = ConvergenceStudy(
         sc, ns, bases, simulate=not args.no_simulate, keys=("--modes", "--basis"), overrides=args.set or []
     )
-    out = Path(args.out or study.folder)
-    with _folder(out) as tmp:
-        res = study.run(progress=None if args.json else print)
-        files = res.write(tmp)
-    if args.json:
-        print(res.to_json())
-    else:
+    _, out, files = _run_sweep(study, args)
+    if not args.json:
         for f in files:
             print(f"wrote {out / f.name}")
     return 0
