@@ -264,12 +264,16 @@ class _Graph:
             X = F(x0=x, p=ca.vertcat(dyn.parameters, t0))["xf"]
             cols += [X[:, k] for k in np.flatnonzero(on_grid(t0, tout, self.grid))]
             x = X[:, -1]
+        # with a single parameter, CasADi's heuristic takes the full-Jacobian strategy for the adjoint graph and
+        # runs one backward sweep per history block (13 sweeps in its virtual machine instead of 1 for n = 2 over
+        # 0.3 s: 77 s against 0.74 s, the same derivative to 3e-10); jac_penalty = -1 keeps the one reverse sweep
         self.function = ca.Function(
             "histories",
             [th],
             list(self._histories(model, act, dyn, ca.horzcat(*cols), P, th)),
             ["theta"],
             HISTORIES,
+            {"jac_penalty": -1} if compiled else {},
         )
 
     def _histories(self, model: Model, act: ca.Function, dyn, X, P, th):
