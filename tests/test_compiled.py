@@ -74,13 +74,19 @@ def test_compiled_jacobian_matches_finite_differences(models):
         assert np.abs(col - J[:, k]).max() <= 1e-6 * np.abs(J).max()
 
 
+def _small(model):
+    """reduced_ode alone, without its Jacobian blocks and reverse derivative: 50 kB of C for n = 1 where the
+    whole library is 470 kB, and the cache's logic is the same: the three cache tests took 140 s, now 17 s (load 5)."""
+    functions, _ = symbolic_functions(model)
+    return [f for f in functions if f.name() == "reduced_ode"]
+
+
 def test_library_is_cached_by_source_hash(models, tmp_path, monkeypatch, caplog):
     monkeypatch.setenv("CABLESWING_CACHE", str(tmp_path))
-    model = models(1)
-    functions, jacobians = symbolic_functions(model)
+    functions = _small(models(1))
     with caplog.at_level(logging.INFO, logger="cableswing"):
-        comp.compile_functions("t1", functions, jacobians)
-        comp.compile_functions("t1", functions, jacobians)
+        comp.compile_functions("t1", functions)
+        comp.compile_functions("t1", functions)
     libs = list(tmp_path.glob("t1-*.so"))
     assert len(libs) == 1 and len([r for r in caplog.records if "compiling" in r.message]) == 1  # once, then found
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no half-built leftovers
@@ -90,11 +96,12 @@ def test_library_is_cached_by_source_hash(models, tmp_path, monkeypatch, caplog)
 def test_a_damaged_cached_library_is_rebuilt_not_loaded(models, tmp_path, monkeypatch, damage):
     """A truncated .so, loaded, kills the process with a bus error: its digest is checked first."""
     monkeypatch.setenv("CABLESWING_CACHE", str(tmp_path))
-    functions, jacobians = symbolic_functions(models(1))
+    functions = _small(models(1))
     # built in another process: this one must not have the library mapped when it is damaged
     code = (
         "from cableswing.core import compiled as c, model as m, reduced_ode as r\n"
-        "f, j = r.symbolic_functions(m.load_model(1, 'paper', 'linear'))\nc.compile_functions('t2', f, j)\n"
+        "f, _ = r.symbolic_functions(m.load_model(1, 'paper', 'linear'))\n"
+        "c.compile_functions('t2', [g for g in f if g.name() == 'reduced_ode'])\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, env=dict(os.environ, CABLESWING_CACHE=str(tmp_path)))
     (lib,) = tmp_path.glob("t2-*.so")
@@ -103,7 +110,7 @@ def test_a_damaged_cached_library_is_rebuilt_not_loaded(models, tmp_path, monkey
         lib.write_bytes(good[: len(good) // 3])
     else:
         lib.with_name(lib.name + ".sha256").unlink()
-    fns = comp.compile_functions("t2", functions, jacobians)
+    fns = comp.compile_functions("t2", functions)
     assert lib.read_bytes() == good and "reduced_ode" in fns
     x = np.zeros(fns["reduced_ode"].size1_in(0))
     assert np.all(np.isfinite(np.asarray(fns["reduced_ode"](x, *_point(models(1), np.random.default_rng(0))[1:]))))
