@@ -29,17 +29,18 @@ def period_gap(ds) -> tuple[float, float]:
 
 
 @pytest.mark.parametrize("changes", [{"reduction": "condensed"}, {"n": 2, "reduction": "none"}])
-def test_periodic_start_repeats_itself_where_a_start_at_rest_does_not(changes):
+def test_periodic_start_repeats_itself_where_a_start_at_rest_does_not(changes, models):
     # the swing is found on the condensed model (CVODES, uncompiled) and replayed by the run's own integrator;
     # on the full model its cable coordinates come from the static response, their free vibration left out
-    gap, amplitude = period_gap(simulate(swing("periodic", **changes)))
-    rest_gap, _ = period_gap(simulate(swing("impulsive", **changes)))
+    model = models(**swing("periodic", **changes).model_spec())  # both runs: one build of its functions
+    gap, amplitude = period_gap(simulate(swing("periodic", **changes), model))
+    rest_gap, _ = period_gap(simulate(swing("impulsive", **changes), model))
     assert amplitude > 1e-3
     assert rest_gap > 0.1 * amplitude  # from rest the free tilt rings on: the comparison can fail
     assert gap < 1e-4 * amplitude
 
 
-def test_stop_replays_the_swing_then_the_stop(tmp_path):
+def test_stop_replays_the_swing_then_the_stop(tmp_path, models):
     goal = start_goal(
         t_s=2.0,
         start={"A": {"kind": "sine", "amplitude": 0.2, "frequency": 0.1}},
@@ -54,12 +55,12 @@ def test_stop_replays_the_swing_then_the_stop(tmp_path):
     assert (sc.solver.start, sc.solver.start_period, sc.t_end) == ("periodic", 10.0, 16.0)
     assert raw["actuators"]["A"]["before"]["kind"] == "sine"
     assert report["replay"]["t_pre"] == 10.0
-    ds = simulate(sc)
+    ds = simulate(sc, models(**sc.model_spec()))  # the replay below shares its functions
     t, alpha = ds.time.values, np.degrees(ds["alpha"].values)
     swinging, after = np.abs(alpha[t <= 10.0]).max(), np.abs(alpha[t >= 12.0]).max()
     # the steady swing before the stop: that of the start's sine itself, run on its own
     sine = {"actuators.A.kind": "sine", "actuators.A.amplitude": 0.2, "actuators.A.frequency": 0.1}
     alone = opt.inner_scenario().replace(t_end=10.0, **sine, start="periodic", start_period=10.0)
-    steady = np.degrees(np.abs(simulate(alone).alpha.values).max())
+    steady = np.degrees(np.abs(simulate(alone, models(**alone.model_spec())).alpha.values).max())
     assert swinging == pytest.approx(steady, rel=1e-6) and swinging > 3.0
     assert after < 1e-3 * swinging  # what the optimiser left: residual energy below 1e-6 of the start's

@@ -209,7 +209,11 @@ def model_functions(model, kind: str, build, compiled: bool = True) -> dict[str,
     (C, cached by :func:`compile_functions`) unless ``compiled`` is false."""
     key = (kind, compiled)
     if key not in model.cache:
-        functions, jacobians = build()
+        # built once for both variants (a periodic start's plant runs in the VM, the run compiled): the condensed
+        # paper n = 10 functions took 15 s to build, on 2 cores at load 5
+        if (kind, "symbolic") not in model.cache:
+            model.cache[(kind, "symbolic")] = build()
+        functions, jacobians = model.cache[(kind, "symbolic")]
         name = f"{model.name.replace('-', '_')}_{kind}"
         model.cache[key] = (
             compile_functions(name, functions, jacobians) if compiled else {f.name(): f for f in functions}
