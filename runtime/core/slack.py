@@ -116,8 +116,23 @@ def ode_advance(
     """advance(t0, x0, tau) for an ODE whose states from ``i_slack`` on are the scaled slack integrals."""
 
     def advance(t0, x0, tau):
-        F = ca.integrator("slack_probe", "cvodes", dae, 0.0, [tau], options)
-        x = np.asarray(F(x0=x0, p=np.concatenate([p, [t0]]))["xf"]).ravel()
+        if "max_step_size" in options:  # a bound on the physical step: the unit interval below would scale it
+            F = ca.integrator("slack_probe", "cvodes", dae, 0.0, [tau], options)
+            x = F(x0=x0, p=np.concatenate([p, [t0]]))["xf"]
+        else:
+            x = unit(x0=x0, p=np.concatenate([p, [t0, tau]]))["xf"]
+        x = np.asarray(x).ravel()
         return (x[i_slack:] - x0[i_slack:]) / SLACK_SCALE, tension(t0 + tau, x)
 
+    # one integrator for every length tau, over the unit interval with tau a parameter (t = s tau): the bisection
+    # asks for 40 lengths, and building an integrator for each took 0.26 s (paper-fig9 enriched n = 1, 2 cores
+    # at load 5), 10 s of a refinement
+    s, tau = ca.MX.sym("s"), ca.MX.sym("tau")
+    scaled = {
+        "t": s,
+        "x": dae["x"],
+        "p": ca.vertcat(dae["p"], tau),
+        "ode": tau * ca.substitute(dae["ode"], dae["t"], s * tau),
+    }
+    unit = ca.integrator("slack_probe", "cvodes", scaled, 0.0, [1.0], options)
     return advance
