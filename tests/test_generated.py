@@ -18,9 +18,8 @@ from cableswing.generated import GENERATED_DIR, MANIFEST_DIGEST, file_digest
 MODEL = "m2s1-paper-n2-exact"
 
 
-def _generate(out: Path, *args: str) -> None:
-    cmd = [sys.executable, "-m", "cableswing.modeling.generate", "--out", str(out), "--jobs", "1", *args]
-    subprocess.run(cmd, check=True, capture_output=True)
+def _command(out: Path, *args: str) -> list[str]:
+    return [sys.executable, "-m", "cableswing.modeling.generate", "--out", str(out), "--jobs", "1", *args]
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -28,9 +27,14 @@ def _files(folder: Path) -> dict[str, bytes]:
 
 
 def test_regeneration_is_byte_identical_and_matches_the_committed_model(tmp_path):
+    """Two generator processes (SymPy, 9 s each on 2 cores at load 2.5): what it checks, so they run side by side."""
     args = ("--n", "2", "--basis", "paper", "--constraint", "exact", "--sheaves", "1,1")
-    _generate(tmp_path / "a", *args)
-    _generate(tmp_path / "b", *args)
+    procs = [
+        subprocess.Popen(_command(tmp_path / k, *args), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE) for k in "ab"
+    ]
+    for proc in procs:
+        _, err = proc.communicate()
+        assert proc.returncode == 0, err.decode()[-2000:]
     a, b = _files(tmp_path / "a" / MODEL), _files(tmp_path / "b" / MODEL)
     assert a == b
     assert a == _files(GENERATED_DIR / MODEL), "generated/ is out of date: run `make model`"
