@@ -165,7 +165,8 @@ def test_bad_requests_are_refused():
 
 
 def test_an_adjoint_gradient_of_one_parameter_is_the_forward_one():
-    """One parameter alone: CasADi, left to choose, takes forward mode inside the adjoint sweep (it crashed)."""
+    """One parameter alone: CasADi, left to choose, takes forward mode inside the adjoint sweep (it crashed), or
+    the full Jacobian of the graph, one backward sweep per history block (425 s where one sweep takes 12 s)."""
     sc = load_case("paper-swing").replace(n=2, t_end=1.5, eta=1e-4, rtol=1e-8, atol=1e-10)
     a = Simulation(sc).sensitivities(["m_c"], ["peak_tension"], mode="adjoint")
     f = Simulation(sc).sensitivities(["m_c"], ["peak_tension"], mode="forward")
