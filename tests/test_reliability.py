@@ -162,6 +162,8 @@ def test_a_closed_pipe_is_no_error():
 
 
 def test_an_interrupted_pool_study_stops_cleanly_every_time(tmp_path):
+    """Three Ctrl-Cs, each 8 s into a two-worker study (the workers started and running): that waiting, 24 s in
+    all, is what it checks (24.4 s in the suite)."""
     for k in range(3):
         out = tmp_path / f"s{k}"
         proc = subprocess.Popen(
@@ -184,6 +186,8 @@ def test_an_interrupted_pool_study_stops_cleanly_every_time(tmp_path):
     "option, words", [(["--workers", "0"], "workers = 0"), (["--scheduler", "tcp://127.0.0.1:1"], "tcp://127.0.0.1:1")]
 )
 def test_a_refused_study_leaves_nothing_behind(tmp_path, option, words):
+    """With the scheduler option the refusal comes after the runtime's 10 s wait for a Dask scheduler to answer,
+    which the message states (the refused command alone: 18.7 s at load 2.5); then a study runs in the folder."""
     out = tmp_path / "study"
     res = run("study", *SHORT, "--ranges", "paper-swing", "--samples", "2", *option, "--out", str(out))
     assert res.returncode == 2 and words in res.stderr
