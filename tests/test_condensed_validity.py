@@ -30,6 +30,20 @@ RIGS = {
 }
 
 
+@pytest.fixture(scope="module")
+def measured():
+    """condensed_and_measured per rig, computed once: a condensed run and a condensation check (two more runs),
+    6 to 9 s a rig on 2 shared cores, which the separation and threshold tests take from the rigs' own test."""
+    cache = {}
+
+    def get(rig: str):
+        if rig not in cache:
+            cache[rig] = condensed_and_measured(rig)
+        return cache[rig]
+
+    return get
+
+
 def condensed_and_measured(rig: str):
     case, changes = RIGS[rig]
     sc = load_case(case).replace(**{**SHORT, **changes})
@@ -43,21 +57,21 @@ def condensed_and_measured(rig: str):
 
 
 @pytest.mark.parametrize("rig", RIGS)
-def test_warning_fires_exactly_where_the_measured_error_exceeds_the_threshold(rig):
-    sc, res, measured = condensed_and_measured(rig)
+def test_warning_fires_exactly_where_the_measured_error_exceeds_the_threshold(rig, measured):
+    sc, res, error = measured(rig)
     validity = res.summary()["condensed_validity"]
     threshold = sc.output.warn_threshold(json.loads(res.ds.attrs["static_tension_N"]))
     assert threshold == pytest.approx(1e-3 * max(json.loads(res.ds.attrs["static_tension_N"])))
     warned = [w for w in res.warnings() if "condensed model's tension is estimated" in w]
-    assert bool(warned) == (measured > threshold)
-    assert 1 / 3 < measured / validity["error_estimate_N"] < 3
+    assert bool(warned) == (error > threshold)
+    assert 1 / 3 < error / validity["error_estimate_N"] < 3
     if warned:
         assert "condensed" in warned[0] and f"{validity['error_estimate_N']:.4g} N" in warned[0]
         assert "reduction = 'none'" in warned[0]
 
 
-def test_separation_is_the_full_models_modes():
-    _, res, _ = condensed_and_measured("shaft undamped")
+def test_separation_is_the_full_models_modes(measured):
+    _, res, _ = measured("shaft undamped")
     v = res.summary()["condensed_validity"]
     modes = Simulation(load_case("paper-swing").replace(**SHORT, **SHAFT)).modes()
     assert v["first_cable_mode_hz"] == pytest.approx(modes.lowest("cable"), rel=1e-12)
@@ -67,8 +81,8 @@ def test_separation_is_the_full_models_modes():
     assert v["separation"] == pytest.approx(modes.lowest("cable") / 1.0, rel=1e-12)
 
 
-def test_a_threshold_above_the_estimate_silences_it():
-    sc, res, _ = condensed_and_measured("shaft damped")
+def test_a_threshold_above_the_estimate_silences_it(measured):
+    sc, res, _ = measured("shaft damped")
     est = res.summary()["condensed_validity"]["error_estimate_N"]
     quiet = Simulation(sc.replace(reduction="condensed", **{"output.warn_error_N": 1.01 * est})).run()
     assert not [w for w in quiet.warnings() if "estimated" in w]
