@@ -93,6 +93,8 @@ def test_refusals_before_any_run(changes, kwargs, words, monkeypatch):
 
 
 def test_cli_json_against_the_converged_model():
+    """The command measures its converged reference (enriched n = 4, then 8, on Radau at rtol 1e-8 and 1e-9): 18.6 s
+    for the first command alone at load 2.5, 28 s in the suite; that measurement is what the record checks."""
     cmd = [sys.executable, "-m", "cableswing.cli", "condensation-check", "--case", "paper-swing"]
     for kv in ("basis=enriched", "n=1", "t_end=0.5", "eta=1e-4"):
         cmd += ["--set", kv]

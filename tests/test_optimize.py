@@ -192,6 +192,8 @@ def test_spliced_profile_refuses_a_before_that_does_not_end_at_its_first_row():
 
 
 def test_exported_optimum_replays_the_optimisers_tensions(tmp_path):
+    """An IPOPT optimisation on paper-swing, then its replay by the simulate path at rtol 1e-10: 22 s in the
+    suite, the optimisation being what is exported and replayed."""
     sc = cs.load_case("paper-swing").replace(t_end=4.0, rtol=1e-10, atol=1e-13)
     opt = cs.Optimization(sc, goal=goal_from_dict(start_goal()))
     res = opt.run()

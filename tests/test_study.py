@@ -327,6 +327,7 @@ def test_resume_refuses_another_study(short, tmp_path):
 
 
 def test_every_backend_gives_the_same_bytes(short):
+    # 17 s in the suite: a process pool and a local Dask cluster are started, which is what it compares
     kw = dict(samples=2, outputs=["peak_tension", "peak_roll", "tension_at:0.5"], progress=False)
     serial = run_study(short, "sobol", RANGES, **kw)
     pool = run_study(short, "sobol", RANGES, workers=2, **kw)
