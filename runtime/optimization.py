@@ -23,9 +23,11 @@ import numpy as np
 from .analysis.actuator_chain import binding_limits, first_feasible_time, shortest_time, solve_chain
 from .analysis.dense_replay import POINTS, solve_within_limits
 from .analysis.motion_ocp import Problem, Sample, Solution, interval_function, simulate_intervals
+from .analysis.rig_design import choose_design, designed_goal, designed_scenario, rig_facts
 from .analysis.shaper_tuning import tune_to_modes, untuned_actuators
 from .config.cases import as_scenario, load_scenario
 from .config.checks import ScenarioError
+from .config.goal_design import check_design
 from .config.goals import Goal, load_goal
 from .config.scenario import Scenario
 from .core.model import load_model
@@ -103,6 +105,10 @@ class Optimization:
         self.period = steady_period(self.targets, "target")
         self.start_period = steady_period([p for p in self.starts if p is not None], "start")
         self._check_motions()
+        design = self.goal.design
+        self.design_parameters = (
+            check_design(design, scenario, dict(zip(self.names, self.targets)), self.limits.stroke) if design else []
+        )
         self.s_start, self.s_join = self._actuator_states()
         self._check_start_in_stroke()
         self._check_something_to_do()
@@ -267,6 +273,8 @@ class Optimization:
 
     def run(self) -> OptimizationResult:
         """Build the inner model, find the steady swing, solve; the result replays and saves itself."""
+        if self.goal.design is not None:
+            return self._run_design()
         wall0 = time.perf_counter()
         sc = self.inner_scenario()
         model = load_model(**sc.model_spec())
@@ -315,6 +323,24 @@ class Optimization:
         pb, sol, rounds = solve_within_limits(pb, guess, self.names, self.goal.solver["refinements"])
         return OptimizationResult(self, sc, pb, sol, time.perf_counter() - wall0, rounds)
 
+    def _run_design(self) -> OptimizationResult:
+        """The rig co-designed with the motion (analysis/rig_design.py), then the motion designed on that rig,
+        whose dense replay checks every limit; the result carries the chosen rig."""
+        wall0 = time.perf_counter()
+        sc = self.inner_scenario()
+        model = load_model(**sc.model_spec())
+        free = [self.names.index(n) for n in self.free]
+        choice, _ = choose_design(
+            sc, model, self.goal, self.design_parameters, self.names, self.targets, self.s_start, free, self.period
+        )
+        rig = Optimization(
+            designed_scenario(self.scenario, self.design_parameters, choice), designed_goal(self.goal, choice)
+        )
+        result = rig.run()
+        result.design = {"co_design": choice.as_dict(), **rig_facts(result.problem.plant)}
+        result.wall_s = time.perf_counter() - wall0
+        return result
+
     def frequency_factors(self) -> list[float]:
         """The factors on every natural frequency of the models beside the inner one ([robust] frequency)."""
         d = self.goal.robust["frequency"]
@@ -350,6 +376,8 @@ class OptimizationResult:
         self.optimization, self.inner, self.problem, self.solution, self.wall_s = opt, inner, problem, solution, wall
         #: the solves of the refinement, the last one the optimum's (see Optimization._refined)
         self.rounds = list(rounds)
+        #: a rig design's choice (analysis/rig_design.py), empty without one
+        self.design: dict = {}
 
     @property
     def t_pre(self) -> float:
@@ -422,6 +450,7 @@ class OptimizationResult:
             "terms": sol.terms,
             "weights": pb.weights,
             "residual_energy_J": sol.residual_J,
+            "design": self.design,
             "robust": {"frequency_factors": opt.frequency_factors(), "residual_J": self.sample_residuals()},
             "start_gap_energy_J": pb.energy_scale(),
             "solver": {

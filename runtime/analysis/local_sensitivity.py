@@ -151,8 +151,9 @@ def _is_profile_parameter(sc: Scenario, name: str) -> bool:
     return any(key.startswith("actuators.") for key, _ in slots(sc, name))
 
 
-def _model_map(sc: Scenario, model: Model, names: list[str]) -> np.ndarray:
-    """dp/dtheta (n_p x n_theta) of the model parameters: exact, for maps checked to be linear."""
+def model_map(sc: Scenario, model: Model, names: list[str], what: str = "sensitivity parameter") -> np.ndarray:
+    """dp/dtheta (n_p x n_theta) of the model parameters: exact, for maps checked to be linear (``what`` names
+    the parameters in the refusal)."""
     p0 = sc.parameter_values(model.parameters)
     D = np.zeros((p0.size, len(names)))
     for j, name in enumerate(names):
@@ -164,7 +165,7 @@ def _model_map(sc: Scenario, model: Model, names: list[str]) -> np.ndarray:
         D[:, j] = (p2 - p0) / v0
         if not np.allclose(p3 - p0, 2 * (p2 - p0), rtol=1e-12, atol=1e-12 * np.abs(p0).max()):
             raise SensitivityError(
-                f"sensitivity parameter {name!r} does not enter the model parameters linearly; "
+                f"{what} {name!r} does not enter the model parameters linearly; "
                 "only scalings (E, E_1, joint_radius, sheave_m, ...) are supported"
             )
     return D
@@ -238,7 +239,7 @@ class _Graph:
         n_th = len(names)
         self.theta0 = np.array([nominal(sc, k) for k in names], float)
         self.p0 = sc.parameter_values(model.parameters)
-        D = _model_map(sc, model, names)
+        D = model_map(sc, model, names)
         th = ca.MX.sym("theta", n_th)
         P = self.p0 + D @ (th - self.theta0)
         act = _symbolic_actuation(sc, names, ca.SX.sym("theta", n_th))

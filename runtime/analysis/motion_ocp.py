@@ -132,15 +132,8 @@ def interval_function(plant: Plant, n_act: int, substeps: int, points: bool = Fa
         return l + v * tau + a * tau**2 / 2 + j * tau**3 / 6, v + a * tau + j * tau**2 / 2, a + j * tau
 
     dt = h / substeps
-    xk, xs = x, []
-    for k in range(substeps):
-        t0 = k * dt
-        k1 = plant.ode(xk, *motion(t0))
-        k2 = plant.ode(xk + dt / 2 * k1, *motion(t0 + dt / 2))
-        k3 = plant.ode(xk + dt / 2 * k2, *motion(t0 + dt / 2))
-        k4 = plant.ode(xk + dt * k3, *motion(t0 + dt))
-        xk = xk + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        xs.append(xk)
+    xs = rk4_steps(plant.ode, x, motion, dt, substeps)
+    xk = xs[-1]
     if not points:
         return ca.Function("interval", [x, s, j, h], [xk], ["x", "s", "j", "h"], ["xf"])
     xs = xs[:-1]
@@ -148,6 +141,20 @@ def interval_function(plant: Plant, n_act: int, substeps: int, points: bool = Fa
     return ca.Function(
         "interval_points", [x, s, j, h], [xk, ca.horzcat(*xs), *lva], ["x", "s", "j", "h"], ["xf", "xs", "l", "v", "a"]
     )
+
+
+def rk4_steps(ode, x, motion, dt, substeps: int) -> list:
+    """The states after each of ``substeps`` RK4 steps of ``dt`` of ode(x, l, v, a), motion(tau) -> (l, v, a)."""
+    xk, xs = x, []
+    for k in range(substeps):
+        t0 = k * dt
+        k1 = ode(xk, *motion(t0))
+        k2 = ode(xk + dt / 2 * k1, *motion(t0 + dt / 2))
+        k3 = ode(xk + dt / 2 * k2, *motion(t0 + dt / 2))
+        k4 = ode(xk + dt * k3, *motion(t0 + dt))
+        xk = xk + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xs.append(xk)
+    return xs
 
 
 def chain_function(n_act: int) -> ca.Function:
@@ -217,20 +224,24 @@ def solve(pb: Problem, jerk_guess: np.ndarray, warm: Solution | None = None) -> 
     if warm is not None:
         opts.update(WARM_OPTIONS)
     opti.solver("ipopt", opts)
+    sol, stats, wall = run_ipopt(opti, "IPOPT", "the goal's limits may leave no feasible motion")
+    return _solution(pb, opti, sol.value, T, S, jerk, X, lam, terms, stats, wall)
+
+
+def run_ipopt(opti: ca.Opti, what: str, why: str) -> tuple:
+    """``opti.solve()``, timed: (solution, IPOPT's stats, wall s), or OptimizationError with IPOPT's status,
+    ``what`` ran and ``why`` it may have failed."""
     t0 = time.perf_counter()
     try:
         sol = opti.solve()
-        val = sol.value
     except RuntimeError:
         stats = opti.stats()
         raise OptimizationError(
-            f"IPOPT stopped with status {stats.get('return_status', 'unknown')!r} after "
-            f"{stats.get('iter_count', '?')} iterations: the goal's limits may leave no feasible motion, "
+            f"{what} stopped with status {stats.get('return_status', 'unknown')!r} after "
+            f"{stats.get('iter_count', '?')} iterations: {why}, "
             "or the optimiser needs more iterations (solver.max_iter)"
         ) from None
-    wall = time.perf_counter() - t0
-    stats = opti.stats()
-    return _solution(pb, opti, val, T, S, jerk, X, lam, terms, stats, wall)
+    return sol, opti.stats(), time.perf_counter() - t0
 
 
 def _other_model(pb: Problem, opti: ca.Opti, o: Sample, x0, S, jerk, h):

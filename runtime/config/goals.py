@@ -18,6 +18,8 @@ A goal file (TOML) holds:
   energy, for minimum-time goals);
 - ``[objective]``: weights of ``residual``, ``peak_tension``,
   ``tension_range``, ``time`` (docs/model.md, "Motion design");
+- ``[design]``: rig parameters and target keys chosen with the motion, with their bounds
+  (:mod:`cableswing.config.goal_design`);
 - ``[robust]``: ``frequency``, a relative error of the natural frequencies: the residual is then the
   mean over the inner model and two with every frequency scaled by 1 -/+ it;
 - ``[inner]``: the model optimised on, ``basis`` and ``n`` of the condensed model;
@@ -61,17 +63,18 @@ from .checks import (
     check_table,
     check_type,
 )
+from .goal_design import STEADY_OBJECTIVE, Design, check_goal_design, design_from_dict
 from .model_section import BASES, MAX_MODES
 from .profiles import Profile, profile_from_config
 
 TOP_KEYS = ("name", "description", "t_s", "free", "target", "start", "limits", "objective", "inner")
-TOP_KEYS += ("transcription", "solver", "free_start", "robust")
+TOP_KEYS += ("transcription", "solver", "free_start", "robust", "design")
 #: robust.frequency: the relative error of every natural frequency the motion must also leave no ringing at;
 #: up to a third, where the sampled models' tilt and bounce bands would overlap (2.2 and 5.3 Hz on paper-swing)
 ROBUST_KEYS = {"frequency": 0.0}
 MAX_FREQUENCY_ERROR = 1 / 3
 LIMIT_KEYS = ("jerk", "acceleration", "velocity", "stroke", "tension", "residual")
-OBJECTIVES = ("residual", "peak_tension", "tension_range", "time")
+OBJECTIVES = ("residual", "peak_tension", "tension_range", "time", STEADY_OBJECTIVE)
 INNER_KEYS = {"basis": "enriched", "n": 1}
 TRANSCRIPTION_KEYS = {"intervals": 40, "substeps": 6}
 #: the largest transcription: the actuators' up-front check holds dense node matrices of 24 N^2 bytes and
@@ -121,6 +124,7 @@ class Goal:
     solver: dict = field(default_factory=lambda: dict(SOLVER_KEYS))
     free_start: bool = False
     robust: dict = field(default_factory=lambda: dict(ROBUST_KEYS))
+    design: Design | None = None  # the rig parameters chosen with the motion (config/goal_design.py)
 
 
 def _goals_dir():
@@ -166,6 +170,8 @@ def goal_from_dict(raw: Mapping, name: str = "goal") -> Goal:
     start, free_start = _start(raw)
     robust = _section(raw, "robust", ROBUST_KEYS)
     check_number("robust.frequency", robust["frequency"], low=0.0, high=MAX_FREQUENCY_ERROR)
+    design = design_from_dict(raw.get("design"))
+    check_goal_design(design, weights, robust, start)
     return Goal(
         name=check_string("name", raw.get("name", name)),
         description=check_string("description", raw.get("description", "")),
@@ -181,6 +187,7 @@ def goal_from_dict(raw: Mapping, name: str = "goal") -> Goal:
         solver=solver,
         free_start=free_start,
         robust={"frequency": float(robust["frequency"])},
+        design=design,
     )
 
 

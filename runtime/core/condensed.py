@@ -140,16 +140,21 @@ def data_function(model: Model) -> ca.Function:
     key = "condensed_data"
     if key not in model.cache:
         p = ca.MX.sym("p", len(model.p_names))
-        K, G = statics_function(model)(p)
-        parts = []
-        for i in range(model.m):
-            b = model.cable_block(i)
-            Ki, u = K[b, b], G[i, b].T
-            Kinv = ca.solve(Ki, ca.MX.eye(model.n_b))
-            t = -(Kinv @ u) / (u.T @ Kinv @ u)
-            parts += [t, ca.vec(Kinv + t @ (u.T @ Kinv))]
-        model.cache[key] = ca.Function(key, [p], [ca.vertcat(*parts)], ["p"], ["c"])
+        model.cache[key] = ca.Function(key, [p], [data_expressions(model, p)], ["p"], ["c"])
     return model.cache[key]
+
+
+def data_expressions(model: Model, p):
+    """c as an expression of p, MX or SX (SX: a rig design's plant, in which every input is SX)."""
+    K, G = statics_function(model)(p)
+    parts = []
+    for i in range(model.m):
+        b = model.cable_block(i)
+        Ki, u = K[b, b], G[i, b].T
+        Kinv = ca.solve(Ki, type(p).eye(model.n_b))
+        t = -(Kinv @ u) / (u.T @ Kinv @ u)
+        parts += [t, ca.vec(Kinv + t @ (u.T @ Kinv))]
+    return ca.vertcat(*parts)
 
 
 def condensation_data(model: Model, p) -> np.ndarray:

@@ -74,25 +74,18 @@ def condensed_plant(sc: Scenario, model: Model, l_static) -> Plant:
     """The condensed model of ``sc`` (on ``model``) with p and c fixed; linearised about the rest at ``l_static``."""
     p = sc.parameter_values(model.parameters)
     c = condensation_data(model, p)
-    fns = condensed_functions(model, compiled=False)
     names, P = actuator_map(sc)
     n_act = len(names)
     x = ca.SX.sym("x", 12)
     l, v, a = (ca.SX.sym(k, n_act) for k in ("l", "v", "a"))
-    xi = ca.vertcat(x, ca.SX.zeros(n_integrals(model.m)))
-    Pm = ca.DM(P)
-    args = (xi, Pm @ l, Pm @ v, Pm @ a, ca.DM(p), ca.DM(c))
-    xdot = fns["condensed_ode"](*args)[:12]
-    q, qd, qdd, lam = fns["condensed_outputs"](*args)
-    force = model["actuator_force"](q, qd, Pm @ l, Pm @ v, Pm @ a, ca.DM(p), qdd, lam)
+    xdot, lam, force, args, qqd = plant_expressions(model, P, x, l, v, a, ca.DM(p), ca.DM(c))
     ins, in_names = [x, l, v, a], ["x", "l", "v", "a"]
     ode = ca.Function("plant_ode", ins, [xdot], in_names, ["xdot"], {"cse": True})
     tension = ca.Function("plant_tension", ins, [lam], in_names, ["tension"], {"cse": True})
-    # the force per actuator: the sum over the cables it drives
-    force_fn = ca.Function("plant_force", ins, [Pm.T @ force], in_names, ["force"], {"cse": True})
+    force_fn = ca.Function("plant_force", ins, [force], in_names, ["force"], {"cse": True})
     l0 = np.asarray(l_static, float)
     x_static = rest_state(sc, model, l0)
-    Mr = ca.Function("Mr", ins, [_kinetic_matrix(model, q, qd, x, args)])
+    Mr = ca.Function("Mr", ins, [_kinetic_matrix(model, *qqd, x, args)])
     z = np.zeros(n_act)
     M = np.asarray(Mr(x_static, l0, z, z))
     A = np.asarray(ca.Function("A", ins, [ca.jacobian(xdot, x)])(x_static, l0, z, z))
@@ -103,12 +96,31 @@ def condensed_plant(sc: Scenario, model: Model, l_static) -> Plant:
     return Plant(ode, tension, force_fn, W, A, x_static, state, n_act)
 
 
+def plant_expressions(model: Model, P: np.ndarray, x, l, v, a, p, c) -> tuple:
+    """(xdot, tensions, force per actuator, the condensed functions' arguments, (q, qd)) of the 12 plant states
+    ``x`` with the actuators' ``l, v, a`` spread over the cables by ``P``; ``p`` and ``c`` numbers or expressions."""
+    fns = condensed_functions(model, compiled=False)
+    Pm = ca.DM(P)
+    xi = ca.vertcat(x, ca.SX.zeros(n_integrals(model.m)))
+    args = (xi, Pm @ l, Pm @ v, Pm @ a, p, c)
+    xdot = fns["condensed_ode"](*args)[:12]
+    q, qd, qdd, lam = fns["condensed_outputs"](*args)
+    force = model["actuator_force"](q, qd, Pm @ l, Pm @ v, Pm @ a, p, qdd, lam)
+    # the force per actuator: the sum over the cables it drives
+    return xdot, lam, Pm.T @ force, args, (q, qd)
+
+
+def motion_expressions(profiles: list, t) -> tuple:
+    """(l, v, a) per actuator of a list of profiles at the symbol ``t`` (their numbers may be symbols too)."""
+    l = ca.vertcat(*[ca.SX(p.position(t)) for p in profiles])
+    v = ca.jacobian(l, t)
+    return l, v, ca.jacobian(v, t)
+
+
 def motion_function(profiles: list) -> ca.Function:
     """t -> (l, v, a) per actuator of a list of profiles."""
     t = ca.SX.sym("t")
-    l = ca.vertcat(*[ca.SX(p.position(t)) for p in profiles])
-    v = ca.jacobian(l, t)
-    return ca.Function("motion", [t], [l, v, ca.jacobian(v, t)])
+    return ca.Function("motion", [t], list(motion_expressions(profiles, t)))
 
 
 def rest_statics(sc: Scenario, model: Model, l_act) -> StaticState:
