@@ -10,7 +10,14 @@ import numpy as np
 import pytest
 
 import cableswing as cs
-from cableswing.analysis.rig_design import design_plant, design_space, designed_targets, target_motion
+from cableswing.analysis.rig_design import (
+    design_nlp,
+    design_plant,
+    design_problem,
+    design_space,
+    designed_targets,
+    target_motion,
+)
 from cableswing.config.checks import ScenarioError
 from cableswing.config.goal_design import check_design
 from cableswing.config.goals import goal_from_dict, load_goal
@@ -143,3 +150,39 @@ def test_a_rig_whose_tilt_is_a_harmonic_of_the_swing_is_refused(rig):
     plant = condensed_plant(apply_sample(sc, params, [radius]), model, [0.0, 0.0])
     with pytest.raises(PeriodicOrbitError, match="resonance"):
         periodic_orbit(plant, motion_function(opt.targets), 10.0, plant.x_static)
+
+
+def test_the_nlp_gradients_in_the_design_are_central_differences(rig):
+    """The co-design NLP's objective and constraints (shooting through p(theta) and c(p), the orbit, the join,
+    the roll): their exact derivatives in the design variables against central differences of the same
+    functions, at the initial guess (a coarse transcription: the functions, not the optimum, are compared)."""
+    sc, model, opt, params, _, _, _ = rig
+    goal = goal_from_dict(
+        rig_goal(
+            joint_radius=[1.5, 3.2],
+            target={"A": {"amplitude": [0.1, 0.3]}},
+            steady={"roll_amplitude": [0.0678, 0.0691443]},
+        )
+        | {"transcription": {"intervals": 10, "substeps": 3}},
+        RIG,
+    )
+    free = [opt.names.index(n) for n in opt.free]
+    pb, guess = design_problem(sc, model, goal, params, opt.names, opt.targets, opt.s_start, free, opt.period)
+    opti, exprs, _ = design_nlp(pb, guess)
+    z = exprs[-1]
+    w0 = np.asarray(opti.debug.value(opti.x, opti.initial())).ravel()
+    fg = ca.Function("fg", [opti.x], [ca.vertcat(opti.f, opti.g)])
+    J = ca.Function("J", [opti.x], [ca.jacobian(ca.vertcat(opti.f, opti.g), opti.x)])
+    cols = [int(k) for k in np.flatnonzero(np.asarray(ca.Function("i", [opti.x], [ca.jacobian(z, opti.x)])(w0)).any(0))]
+    exact = np.asarray(J(w0))[:, cols]
+    for k, col in enumerate(cols):
+        h = 1e-6
+        e = np.zeros_like(w0)
+        e[col] = h
+        central = (np.asarray(fg(w0 + e)).ravel() - np.asarray(fg(w0 - e)).ravel()) / (2 * h)
+        scale = np.abs(central).max()
+        assert scale > 0  # the design moves the NLP's functions: the comparison is not of zeros
+        # measured on the shipped transcription: 8e-11 (radius) and 1e-11 (amplitude) of the column's largest
+        # entry at h = 1e-5 of the box, 2e-10 and 1e-10 at 1e-6 (rounding); the objective is the epigraph hi - lo,
+        # whose dependence on the design is through the orbit's tension rows compared here
+        np.testing.assert_allclose(exact[:, k], central, atol=1e-6 * scale)

@@ -60,9 +60,9 @@ from .local_sensitivity import model_map
 from .motion_ocp import chain_function, interval_function, rk4_steps, run_ipopt, simulate_intervals
 
 #: the steady orbit's nodes over one period (a multiple of 4: the drive's peaks are nodes) and RK4 steps per
-#: node; measured on paper-swing at the co-designed rig: the orbit's tension band against CVODES's periodic
-#: orbit (rtol 1e-10), see docs/model.md "Rig design"
-ORBIT_INTERVALS, ORBIT_SUBSTEPS = 40, 5
+#: node. Measured on the co-designed paper-swing rig (3.13 m, 0.3 m), the orbit's tension band against the
+#: CVODES orbit's (rtol 1e-10, 1249.9 N): 1282.4 N at 5 steps (h = 50 ms), 1252.3 N at 10, 1250.05 N at 20
+ORBIT_INTERVALS, ORBIT_SUBSTEPS = 40, 10
 
 
 @dataclass
@@ -202,6 +202,13 @@ def join_state(motion: ca.Function, theta, n_act: int):
 
 def co_design(pb: DesignProblem, jerk_guess: np.ndarray) -> DesignChoice:
     """IPOPT on the co-design NLP (module docstring) from the start design and the jerks ``jerk_guess``."""
+    opti, exprs, T_ref = design_nlp(pb, jerk_guess)
+    return _solved(pb, opti, exprs, T_ref)
+
+
+def design_nlp(pb: DesignProblem, jerk_guess: np.ndarray) -> tuple:
+    """The co-design NLP, its initial guess set: (opti, (theta, hi, lo, orbit tensions, roll, residual, jerk,
+    z), the static tension scale)."""
     plant, base, sp = pb.plant, pb.base, pb.space
     N, n_act, n, nd = pb.intervals, plant.n_act, 12, len(sp.names)
     opti = ca.Opti()
@@ -259,7 +266,7 @@ def co_design(pb: DesignProblem, jerk_guess: np.ndarray) -> DesignChoice:
     e_scale = pb.residual_max if np.isfinite(pb.residual_max) else max(base.energy(pb.x_start - pb.x_orbit), 1e-300)
     opti.minimize(w.get("steady_tension_range", 0.0) * (hi - lo) + w.get("residual", 0.0) * residual / e_scale)
     _guess(pb, opti, (z, U, S, Xi, Oi, hi, lo), jerk_guess, jlim, scale, (F, Og, t_o), T_ref)
-    return _solved(pb, opti, (theta, hi, lo, lam_o, roll, residual, jerk), T_ref)
+    return opti, (theta, hi, lo, lam_o, roll, residual, jerk, z), T_ref
 
 
 def _rest_start(pb: DesignProblem, opti, S, X, aug, scale) -> None:
@@ -329,7 +336,7 @@ def _guess(pb: DesignProblem, opti, variables, jerk_guess, jlim, scale, shooting
 
 
 def _solved(pb: DesignProblem, opti, exprs, T_ref: float) -> DesignChoice:
-    theta, hi, lo, lam_o, roll, residual, jerk = exprs
+    theta, hi, lo, lam_o, roll, residual, jerk, _ = exprs
     s = pb.solver
     opts = {"ipopt.max_iter": s.get("max_iter", 300), "ipopt.tol": s.get("tol", 1e-8), "ipopt.print_level": 0}
     opts.update({"print_time": False, "ipopt.hessian_approximation": s.get("hessian", "exact")})
@@ -352,6 +359,13 @@ def _solved(pb: DesignProblem, opti, exprs, T_ref: float) -> DesignChoice:
 
 def choose_design(sc, model, goal, params: list, act_names: list, targets: list, s_start, free: list, period: float):
     """The co-design of ``goal`` on the inner scenario ``sc``: (DesignChoice, the start rig's plant)."""
+    pb, guess = design_problem(sc, model, goal, params, act_names, targets, s_start, free, period)
+    return co_design(pb, guess), pb.base
+
+
+def design_problem(sc, model, goal, params: list, act_names: list, targets: list, s_start, free: list, period):
+    """The co-design problem of ``goal`` on the inner scenario ``sc`` and its jerks' guess (the actuators'
+    least-norm motion to the start design's target)."""
     design = goal.design
     space = design_space(params, design, sc, model, targets, act_names)
     sc0 = apply_sample(sc, params, space.start[: space.n_model])
@@ -387,7 +401,7 @@ def choose_design(sc, model, goal, params: list, act_names: list, targets: list,
         free_start=goal.free_start,
         solver=goal.solver,
     )
-    return co_design(pb, guess), base
+    return pb, guess
 
 
 def designed_scenario(sc, params: list, choice: DesignChoice):
