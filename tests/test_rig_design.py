@@ -61,6 +61,13 @@ def test_a_bad_design_is_refused_before_ipopt(no_ipopt, design, phrases):  # noq
         assert phrase in str(err.value)
 
 
+def test_a_designed_target_of_another_phase_is_refused(no_ipopt):  # noqa: F811
+    raw = rig_goal(joint_radius=[1.5, 3.2], target={"A": {"amplitude": [0.1, 0.3]}})
+    raw["target"]["A"]["phase"] = 0.5
+    with pytest.raises(ScenarioError, match=r"target\.A\.phase = 0\.5: a designed target must be a sine of phase 0"):
+        cs.Optimization(cs.load_case("paper-swing"), goal=goal_from_dict(raw, RIG))
+
+
 def test_a_parameter_that_does_not_enter_the_model_is_refused(no_ipopt):  # noqa: F811
     joints = [[1.5, 1.5, 0.0], [-1.5, 1.5, 0.0], [-1.5, -1.5, 0.0], [1.5, -1.5, 0.0]]
     sc = cs.load_case("paper-swing").replace(joints=joints)

@@ -127,6 +127,10 @@ def check_design(design: Design, sc: Scenario, targets: Mapping, stroke: tuple) 
         if prof is None or prof.kind != "sine":
             kind = "no target" if prof is None else f"a {prof.kind!r} target"
             raise ScenarioError(f"design.target.{act}: actuator {act!r} has {kind}; allowed: a [target.{act}] sine")
+        if prof.phase != 0:  # the roll amplitude is read at the drive's peaks, the quarter periods of a phase-0 sine
+            raise ScenarioError(
+                f"target.{act}.phase = {prof.phase:g}: a designed target must be a sine of phase 0; allowed: 0"
+            )
         lo, hi = keys["amplitude"]
         if lo <= 0 or prof.offset - hi < stroke[0] or prof.offset + hi > stroke[1]:
             raise ScenarioError(
