@@ -24,8 +24,10 @@ import numpy as np
 from .analysis.actuator_chain import binding_limits, first_feasible_time, shortest_time, solve_chain
 from .analysis.dense_replay import POINTS, solve_within_limits
 from .analysis.motion_ocp import Problem, Sample, Solution, interval_function, simulate_intervals
+from .analysis.rig_design import choose_design, designed_goal, designed_scenario, rig_facts
 from .config.cases import as_scenario, load_scenario
 from .config.checks import ScenarioError
+from .config.goal_design import check_design
 from .config.goals import Goal, load_goal
 from .config.scenario import Scenario
 from .core.motion_plant import (
@@ -123,6 +125,12 @@ class Optimization:
         self.inner_scenario()  # the goal's [inner] model must suit the scenario (condensed: linear constraint)
         self.actuators = self._actuators()
         self._check_motions()
+        a = self.actuators
+        self.design_parameters = (
+            check_design(self.goal.design, self.scenario, dict(zip(a.names, a.targets)), self.goal.limits.stroke)
+            if self.goal.design
+            else []
+        )
         self._check_start_in_stroke()
         self._check_something_to_do()
         self._t_min: float | None = None
@@ -314,6 +322,8 @@ class Optimization:
     def run(self) -> OptimizationResult:
         """Check (:meth:`check`), build the inner model, find the steady swing, solve; the result replays and
         saves itself."""
+        if self.goal.design is not None:
+            return self._run_design()
         wall0 = time.perf_counter()
         t_min = self.check()
         sc = self.inner_scenario()
@@ -341,6 +351,26 @@ class Optimization:
         ten = np.asarray(plant.tension(x_start, *a.s_start.T)).reshape(1, -1)
         self._check_start_tension(ten, f"the platform swings under [start.{next(iter(self.goal.start))}]")
         return x_start
+
+    def _run_design(self) -> OptimizationResult:
+        """The rig co-designed with the motion (analysis/rig_design.py), then the motion designed on that rig,
+        whose dense replay checks every limit; the result carries the chosen rig."""
+        wall0 = time.perf_counter()
+        self.check()
+        sc = self.inner_scenario()
+        model = resolve(sc).model
+        a = self.actuators
+        free = [a.names.index(n) for n in a.free]
+        choice, _ = choose_design(
+            sc, model, self.goal, self.design_parameters, a.names, a.targets, a.s_start, free, a.period
+        )
+        rig = Optimization(
+            designed_scenario(self.scenario, self.design_parameters, choice), designed_goal(self.goal, choice)
+        )
+        result = rig.run()
+        result.design = {"co_design": choice.as_dict(), **rig_facts(result.problem.plant)}
+        result.wall_s = time.perf_counter() - wall0
+        return result
 
     def frequency_factors(self) -> list[float]:
         """The factors on every natural frequency of the models beside the inner one ([robust] frequency)."""
@@ -378,6 +408,8 @@ class OptimizationResult:
         self.optimization, self.inner, self.problem, self.solution, self.wall_s = opt, inner, problem, solution, wall
         #: the solves of the refinement, the last one the optimum's (see Optimization._refined)
         self.rounds = list(rounds)
+        #: a rig design's choice (analysis/rig_design.py), empty without one
+        self.design: dict = {}
 
     @property
     def t_pre(self) -> float:
@@ -450,6 +482,7 @@ class OptimizationResult:
             "terms": sol.terms,
             "weights": pb.weights,
             "residual_energy_J": sol.residual_J,
+            "design": self.design,
             "robust": {"frequency_factors": opt.frequency_factors(), "residual_J": self.sample_residuals()},
             "start_gap_energy_J": pb.energy_scale(),
             "solver": {
