@@ -8,10 +8,12 @@
 on the inner model and on enriched n = 4, paper n = 10 and enriched n = 8 (full models): tension extremes
 after t_s, the range on cables 1 and 2, the residual tilt and bounce (benchmarks/optimum_residual.py's
 harmonic fit), the roll amplitude, the worst margin of every limit over the whole replay; the same for the
-paper rig's optimum (``paper-swing-start``). ``lhs``: a Latin hypercube of (joint_radius, amplitude) over
-the goal's box, each point the scenario with that rig and a ZVD-shaped start of its own sine tuned to its
-own modes (a fixed smooth start), run on the goal's inner (condensed) model; the best range on cables 1 and
-2 after t_s among the points whose roll amplitude keeps the goal's band. Each writes ``<mode>.json`` into ``--out``.
+paper rig's optimum (``paper-swing-start``). ``lhs``: ``cs.Study(method="latin")`` over the goal's box of
+(joint_radius, the amplitude of actuator A's sine), on the goal's inner (condensed) model; every point starts
+with the same fixed smooth start, a ZVD shaper tuned once to the nominal rig's modes (as a study holds a
+shaper while it varies the rig) shaping that point's sine. The best range on cables 1 and 2 after t_s among
+the points that ran (never slack), stay under the tension limit and roll within the goal's band (peak |alpha|
+after t_s). Each writes ``<mode>.json`` into ``--out``.
 """
 
 from __future__ import annotations
@@ -25,12 +27,10 @@ from pathlib import Path
 import numpy as np
 
 import cableswing as cs
+from cableswing.analysis.study_backends import OK
 from cableswing.config.cases import load_scenario
 from cableswing.config.goals import load_goal
-from cableswing.config.ranges import StudyParameter, apply_sample
-from cableswing.core.model import load_model
 from cableswing.core.pipeline import simulate
-from cableswing.core.shaper_tuning import tune_to_modes
 
 sys.path.insert(0, str(Path(__file__).parent))
 from optimum_residual import residual  # noqa: E402
@@ -104,26 +104,58 @@ def optimum(out: Path, rigs: list[str]) -> dict:
     return result
 
 
-def lhs(out: Path, points: int, seed: int) -> dict:
-    from scipy.stats import qmc
-
+def lhs(out: Path, points: int, seed: int, resume: bool) -> dict:
     goal = load_goal(GOAL)
     (r_lo, r_hi), (a_lo, a_hi) = goal.design.bounds
-    band = goal.design.steady["roll_amplitude"]
-    base = cs.load_case(CASE).replace(reduction="condensed", **goal.inner)
-    X = qmc.scale(qmc.LatinHypercube(d=2, seed=seed).random(points), [r_lo, a_lo], [r_hi, a_hi])
-    t0, rows = time.perf_counter(), []
-    for radius, amp in X:
-        shaped = {"kind": "shaped", "shaper": "zvd", "frequencies": "modes"}
-        shaped["base"] = {"kind": "sine", "amplitude": float(amp), "frequency": 0.1}
-        sc = apply_sample(base, [StudyParameter("joint_radius", r_lo, r_hi, 2.07)], [radius])
-        sc = sc.replace(**{"actuators.A": {"cables": [1, 2], **shaped}})
-        ds = simulate(tune_to_modes(sc, load_model(**sc.model_spec())))
-        rows.append({"joint_radius": float(radius), "amplitude": float(amp), **after_ts(ds, goal.t_s, 0.1, band)})
+    lo, hi = goal.design.steady["roll_amplitude"]
+    shaped = {"kind": "shaped", "shaper": "zvd", "frequencies": "modes"}
+    shaped["base"] = {"kind": "sine", "amplitude": 0.2, "frequency": 0.1}  # the nominal point: the paper rig's
+    sc = cs.load_case(CASE).replace(
+        reduction="condensed", **goal.inner, **{"actuators.A": {"cables": [1, 2], **shaped}}
+    )
+    ranges = {"joint_radius": {"low": r_lo, "high": r_hi}, "actuators.A.base.amplitude": {"low": a_lo, "high": a_hi}}
+    after = f"tension_range_after:{goal.t_s:g}"
+    outputs = (after, f"peak_roll_after:{goal.t_s:g}", "peak_tension")
+    study = cs.Study(sc, ranges, method="latin", samples=points, outputs=outputs, seed=seed)
+    t0 = time.perf_counter()
+    res = study.run(out=out / "lhs-study", resume=resume, progress=False)  # study.nc kept beside lhs.json
     wall = time.perf_counter() - t0
-    ok = [r for r in rows if r["roll_margin_rad"] >= 0 and min(r["tension_min_N"]) >= goal.limits.tension[0]]
+    ds = res.ds
+    rows = []
+    for r in range(ds.sizes["run"]):
+        y = {str(o): float(ds.Y.values[r, j]) for j, o in enumerate(ds.output.values)}
+        radius, amp = (float(v) for v in ds.X.values[r])
+        roll = y[f"peak_roll_after:{goal.t_s:g}"]
+        rows.append(
+            {
+                "joint_radius": radius,
+                "amplitude": amp,
+                "ok": bool(ds.status.values[r] == OK),
+                "reason": str(ds.reason.values[r]),
+                "range_cables_1_2_N": max(y[f"{after}_1"], y[f"{after}_2"]),
+                "tension_range_after_ts_N": [y[f"{after}_{i}"] for i in range(1, sc.model.m + 1)],
+                "peak_roll_after_ts_deg": float(np.degrees(roll)),
+                "roll_margin_rad": float(min(roll - lo, hi - roll)),
+                "peak_tension_N": y["peak_tension"],
+            }
+        )
+    # a failed run (slack cable: on_slack = "error") breaks the low tension limit; NaN margins compare False
+    ok = [r for r in rows if r["ok"] and r["roll_margin_rad"] >= 0 and r["peak_tension_N"] <= goal.limits.tension[1]]
     best = min(ok, key=lambda r: r["range_cables_1_2_N"], default=None)
-    return {"points": points, "seed": seed, "wall_s": wall, "feasible": len(ok), "best": best, "rows": rows}
+    summary = res.summary()
+    return {
+        "command": "cs.Study(method='latin') on the inner model, the ZVD-shaped sine tuned to the nominal rig",
+        "points": points,
+        "seed": seed,
+        "wall_s": wall,
+        "study_wall_s": summary["wall_s"],
+        "failed": summary["failed"],
+        "analysis": summary["analysis"],
+        "model": summary["model"],
+        "feasible": len(ok),
+        "best": best,
+        "rows": rows,
+    }
 
 
 def main() -> None:
@@ -133,10 +165,13 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=64)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--rigs", default="co-designed,paper", help="optimum: which rigs to run again")
+    ap.add_argument("--resume", action="store_true", help="lhs: continue the study in --out/lhs-study")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    result = optimum(out, args.rigs.split(",")) if args.mode == "optimum" else lhs(out, args.points, args.seed)
+    result = (
+        optimum(out, args.rigs.split(",")) if args.mode == "optimum" else lhs(out, args.points, args.seed, args.resume)
+    )
     (out / f"{args.mode}.json").write_text(json.dumps(result, indent=1))
     print(json.dumps({k: v for k, v in result.items() if k != "rows"}, indent=1))
 

@@ -9,7 +9,7 @@ cableswing amplitude-study [SCENARIO | --case NAME] [--amplitudes 0.05,0.1,...] 
 cableswing converge  [SCENARIO | --case NAME] [--modes 1,2,4,...] [--basis paper,enriched] [--set ...]
                      [--out DIR] [--json] [--no-simulate]
 cableswing study     [SCENARIO | --case NAME] [--set ...] --ranges RANGES --samples N
-                     [--method sobol|morris] [--outputs a,b] [--workers K] [--scheduler ADDR|local]
+                     [--method sobol|morris|latin] [--outputs a,b] [--workers K] [--scheduler ADDR|local]
                      [--out DIR] [--resume] [--seed S]
 cableswing sensitivity [SCENARIO | --case NAME] [--set ...] --params E,m_c,... [--outputs ...]
                      [--mode forward|adjoint] [--out DIR] [--json]
@@ -424,23 +424,24 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--modes", default=",".join(map(str, MODES)), help="n values, comma-separated")
     s.add_argument("--basis", default=",".join(BASES), help="paper, enriched or both")
     s.add_argument("--no-simulate", action="store_true", help="frequencies and stretch only, no time runs")
-    s = sub.add_parser("study", help="global sensitivity (Sobol' or Morris) over parameter ranges")
+    s = sub.add_parser("study", help="global sensitivity (Sobol' or Morris) or a Latin hypercube over parameter ranges")
     _common(s)
     s.add_argument(
         "--ranges", required=True, help="ranges TOML file ([NAME] low/high or relative), or a shipped one: paper-swing"
     )
-    s.add_argument("--method", choices=("sobol", "morris"), default="sobol")
+    s.add_argument("--method", choices=("sobol", "morris", "latin"), default="sobol")
     s.add_argument(
         "--samples",
         type=int,
         required=True,
-        help="Sobol' base samples N (N (k + 2) runs) or Morris trajectories (N (k + 1) runs)",
+        help="Sobol' base samples N (N (k + 2) runs), Morris trajectories (N (k + 1) runs) or Latin-hypercube "
+        "points (N runs, no indices)",
     )
     s.add_argument(
         "--outputs",
         default="peak_tension",
         help="comma-separated outputs: peak_tension[_i], tension_range[_i], peak_roll, peak_pitch, "
-        "rms_u_end[_i], tension_at:T[_i] (default peak_tension)",
+        "rms_u_end[_i], tension_at:T[_i], tension_range_after:T[_i], peak_roll_after:T (default peak_tension)",
     )
     s.add_argument("--workers", type=int, default=1, help="local worker processes (or Dask LocalCluster workers)")
     s.add_argument("--scheduler", help="Dask scheduler address tcp://host:port, or 'local' for a local cluster")

@@ -21,15 +21,22 @@ from pathlib import Path
 
 import xarray as xr
 
-from .analysis.global_sensitivity import INDICES, PLOT_FILE, RESULT_FILE, plot_indices, run_definition, scenario_study
+from .analysis.global_sensitivity import (
+    PLOT_FILE,
+    RESULT_FILE,
+    has_indices,
+    plot_indices,
+    run_definition,
+    scenario_study,
+)
 from .analysis.study_backends import FAILED, PENDING, check_backend
 from .config.cases import as_scenario
 from .config.scenario import Scenario
 from .io.result_folder import check_writable, result_folder
 from .io.results import write_netcdf
 
-#: the indices a summary shows per method: the main one and its spread
-SHOWN = {"sobol": ("S1", "ST"), "morris": ("mu_star", "sigma")}
+#: the indices a summary shows per method: the main one and its spread (none for a Latin hypercube)
+SHOWN = {"sobol": ("S1", "ST"), "morris": ("mu_star", "sigma"), "latin": ()}
 
 
 class StudyResult:
@@ -46,8 +53,9 @@ class StudyResult:
         return self.ds.attrs["method"]
 
     def has_indices(self) -> bool:
-        """False where too many runs failed for an analysis (``summary()["analysis"]["note"]`` says why)."""
-        return INDICES[self.method][0] in self.ds
+        """False for a Latin hypercube, and where too many runs failed for an analysis
+        (``summary()["analysis"]["note"]`` says why)."""
+        return has_indices(self.ds)
 
     def counts(self) -> dict:
         """Runs in all, done (ok or failed) and failed."""
@@ -109,7 +117,8 @@ class StudyResult:
 
 
 class Study:
-    """Sobol' or Morris indices of a scenario's outputs over parameter ranges.
+    """Sobol' or Morris indices of a scenario's outputs over parameter ranges, or the outputs at a Latin
+    hypercube's points (``method="latin"``: a design search; no indices, ``res.ds.Y`` per point ``res.ds.X``).
 
     Parameters
     ----------
@@ -117,13 +126,14 @@ class Study:
         The scenario every run starts from (a case name, scenario file or scenario table is loaded).
     ranges : str, path, mapping or list of StudyParameter
         A shipped ranges name (``"paper-swing"``), a ranges TOML file, its table, or the parameters.
-    method : {"sobol", "morris"}
+    method : {"sobol", "morris", "latin"}
     samples : int
-        Sobol' base samples N (N (k + 2) runs) or Morris trajectories (N (k + 1) runs).
+        Sobol' base samples N (N (k + 2) runs), Morris trajectories (N (k + 1) runs) or Latin-hypercube
+        points (N runs: each of N equal bins of every range holds one point); at least 2.
     outputs : sequence of str
-        Output names (``peak_tension``, ``tension_range_2``, ``peak_roll``, ...).
+        Output names (``peak_tension``, ``tension_range_2``, ``peak_roll``, ``tension_range_after:2``, ...).
     seed : int
-        Sampling and bootstrap seed.
+        Sampling and bootstrap seed (a Latin hypercube's sample is the same for the same seed).
     """
 
     result_file = RESULT_FILE

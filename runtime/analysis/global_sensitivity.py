@@ -1,7 +1,8 @@
 """Global sensitivity studies: SALib sampling, batched runs (local processes or Dask), SALib analysis.
 
 A study is fixed by its :class:`StudyDefinition`: the method (Sobol' with
-Saltelli's scheme, or Morris screening), the parameters and their uniform
+Saltelli's scheme, Morris screening, or a Latin hypercube: a sample of the
+ranges with no indices, for a design search), the parameters and their uniform
 ranges (:mod:`cableswing.config.ranges`), the sample size, the outputs
 (:mod:`cableswing.analysis.outputs`), the seed and what is evaluated (the
 resolved scenario). Its SHA-256 digest identifies the study in its result
@@ -80,11 +81,16 @@ from .study_backends import (
     require_package,
 )
 
-METHODS = ("sobol", "morris")
+METHODS = ("sobol", "morris", "latin")
 RESULT_FILE = "study.nc"
 PLOT_FILE = "indices.png"
 STATUS_MEANINGS = "pending ok failed"
-INDICES = {"sobol": ("S1", "S1_conf", "ST", "ST_conf"), "morris": ("mu_star", "mu_star_conf", "sigma", "mu")}
+#: the indices each method's analysis adds; a Latin hypercube has none (its result is the outputs at the points)
+INDICES = {
+    "sobol": ("S1", "S1_conf", "ST", "ST_conf"),
+    "morris": ("mu_star", "mu_star_conf", "sigma", "mu"),
+    "latin": (),
+}
 
 
 # ---------------------------------------------------------------------------
@@ -98,15 +104,16 @@ class StudyDefinition:
 
     Parameters
     ----------
-    method : {"sobol", "morris"}
+    method : {"sobol", "morris", "latin"}
         Sobol' indices (Saltelli's sampling, first-order and total, no
-        second order: N (k + 2) runs) or Morris screening (N trajectories of
-        k + 1 runs).
+        second order: N (k + 2) runs), Morris screening (N trajectories of
+        k + 1 runs), or a Latin hypercube of N runs (no indices).
     parameters : tuple of StudyParameter
         The k sampled parameters, uniform on [low, high].
     samples : int
         N: Sobol' base samples (a power of 2 keeps the Sobol' sequence
-        balanced) or Morris trajectories.
+        balanced), Morris trajectories, or the Latin hypercube's points (each
+        of N equal bins of every range holds one).
     outputs : tuple of str
         Output names, expanded (see :func:`outputs.expand_outputs`).
     subject : dict
@@ -131,7 +138,8 @@ class StudyDefinition:
             raise StudyError(f"method = {self.method!r}: allowed values are {', '.join(map(repr, METHODS))}")
         if not isinstance(self.samples, int) or isinstance(self.samples, bool) or self.samples < 2:
             raise StudyError(
-                f"samples = {self.samples!r}: expected an integer >= 2 (Sobol' base samples or Morris trajectories)"
+                f"samples = {self.samples!r}: expected an integer >= 2 (Sobol' base samples, Morris trajectories "
+                "or Latin-hypercube points)"
             )
         if not isinstance(self.levels, int) or self.levels < 2 or self.levels % 2:
             raise StudyError(f"levels = {self.levels!r}: Morris needs an even number of grid levels >= 2")
@@ -140,7 +148,10 @@ class StudyDefinition:
 
     @property
     def group_size(self) -> int:
-        """Runs per Saltelli block (k + 2) or Morris trajectory (k + 1): the units the estimators need whole."""
+        """Runs per Saltelli block (k + 2) or Morris trajectory (k + 1): the units the estimators need whole;
+        1 for a Latin hypercube, whose points stand alone."""
+        if self.method == "latin":
+            return 1
         return len(self.parameters) + (2 if self.method == "sobol" else 1)
 
     def problem(self) -> dict:
@@ -154,6 +165,13 @@ class StudyDefinition:
     def sample(self) -> np.ndarray:
         """The parameter sets, one row per run, from SALib's samplers (deterministic given the seed)."""
         require_package("SALib", f"a {self.method} study")
+        if self.method == "latin":
+            from scipy.stats import qmc
+
+            # scipy's (not SALib's, which draws from numpy's global generator): a seeded Generator of its own,
+            # and the sample benchmarks/rig_design.py drew before it ran through a study
+            unit = qmc.LatinHypercube(d=len(self.parameters), seed=self.seed).random(self.samples)
+            return qmc.scale(unit, [p.low for p in self.parameters], [p.high for p in self.parameters])
         if self.method == "sobol":
             from SALib.sample import sobol
 
@@ -338,6 +356,15 @@ def analyse(ds: xr.Dataset, d: StudyDefinition, max_failed_fraction: float = 0.1
     """Add the SALib indices (dims output, parameter) to a finished study; records what was used in ``analysis``."""
     rows, bad = complete_rows(d, ds.status.values)
     groups = ds.sizes["run"] // d.group_size
+    if not INDICES[d.method]:
+        ds.attrs["analysis"] = json.dumps(
+            {
+                "points": groups,
+                "failed": bad,
+                "note": f"no indices: a {d.method} study samples the ranges only; its outputs are Y per run",
+            }
+        )
+        return ds
     info = {
         "groups": groups,
         "groups_used": groups - bad,
@@ -359,6 +386,12 @@ def analyse(ds: xr.Dataset, d: StudyDefinition, max_failed_fraction: float = 0.1
         ds[name] = (("output", "parameter"), np.array([r[name] for r in per_output]))
     ds.attrs["analysis"] = json.dumps(info)
     return ds
+
+
+def has_indices(ds: xr.Dataset) -> bool:
+    """Whether a study's result holds indices: not for a method without them, nor where too many runs failed."""
+    names = INDICES[ds.attrs["method"]]
+    return bool(names) and names[0] in ds
 
 
 def plot_indices(ds: xr.Dataset, path: Path) -> Path:
@@ -493,7 +526,7 @@ def _run(d, evaluate, path, workers, scheduler, progress, resume, checkpoint_s, 
     )
     ds = analyse(ds, d, max_failed_fraction)
     _checkpoint(ds, path)
-    if path is not None and INDICES[d.method][0] in ds:
+    if path is not None and has_indices(ds):
         plot_indices(ds, path.parent / PLOT_FILE)
     return ds
 

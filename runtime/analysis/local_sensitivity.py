@@ -79,7 +79,7 @@ from ..core.ode import ode_problem, ode_scheme
 from ..core.pipeline import simulate
 from ..core.reduced_ode import independent, n_integrals, reduced_functions
 from ..core.statics import free_unknowns, held_coordinates, residual_function, scaled_lstsq, static_equilibrium
-from .outputs import evaluate_outputs, expand_outputs, parse_output
+from .outputs import AFTER, evaluate_outputs, expand_outputs, parse_output
 
 MOVING_BREAKS = ("t_start", "t0", "duration")
 HISTORIES = ("tension", "alpha", "beta", "u_end")
@@ -427,6 +427,12 @@ def local_sensitivities(
             slots(sc, name)
     except RangesError as exc:
         raise SensitivityError(str(exc).replace("study parameter", "sensitivity parameter")) from None
+    after = [o for o in expand_outputs(outputs, sc.model.m, sc.t_end) if parse_output(o, sc.model.m)[0] in AFTER]
+    if after:  # their weights (the extremes over a window) are not derived here; a study samples them
+        raise SensitivityError(
+            f"outputs {after}: local sensitivities do not differentiate the *_after outputs "
+            f"({', '.join(AFTER)}); use them in a study (cs.Study), or the whole-run outputs here"
+        )
     model = model or load_model(**sc.model_spec())
     outputs = expand_outputs(outputs, model.m, sc.t_end)
     tic = _time.perf_counter()

@@ -25,6 +25,10 @@ rms_u_end_<i>     m          sqrt(mean_k u_end_i(t_k)^2)
 tension_at:<t>    N          shorthand for tension_at:<t>_1 .. tension_at:<t>_m
 tension_at:<t>_i  N          T_i(t), linearly interpolated between the two samples
                              around t (exact when t is a sample); 0 <= t <= t_end
+tension_range_after:<t>  N   shorthand for tension_range_after:<t>_1 .. _m
+tension_range_after:<t>_i N  max_{t_k >= t} T_i(t_k) - min_{t_k >= t} T_i(t_k): the
+                             band after a settling time; 0 <= t < t_end
+peak_roll_after:<t>  rad     max_{t_k >= t} |alpha(t_k)|; 0 <= t < t_end
 ================  =========  =========================================================
 
 Cables are numbered from 1, as the Dataset's ``cable`` coordinate.
@@ -39,6 +43,8 @@ Examples
 ['peak_tension', 'tension_at:0.25_1', 'tension_at:0.25_2']
 >>> evaluate_outputs(ds, ["peak_tension", "tension_range_2", "tension_at:0.25_1"]).tolist()
 [5.0, 0.5, 4.0]
+>>> evaluate_outputs(ds, ["tension_range_after:0.5_1", "tension_range_after:0.5_2"]).tolist()
+[3.0, 0.5]
 """
 
 from __future__ import annotations
@@ -90,22 +96,27 @@ OUTPUTS: dict[str, Output] = {
     "peak_pitch": Output("rad", "largest sampled |beta|", lambda ds: float(np.abs(ds.beta.values).max()), False),
 }
 TENSION_AT = "tension_at"
+#: the families of the samples at and after a time t (a settling time): (unit, per cable)
+AFTER = {"tension_range_after": ("N", True), "peak_roll_after": ("rad", False)}
+#: the families with a time in their name
+TIMED = (TENSION_AT, *AFTER)
 
 _SUFFIX = re.compile(r"(?P<base>[a-z_]+?)_(?P<cable>\d+)")
-_AT = re.compile(rf"{TENSION_AT}:(?P<t>[^_]+)(?:_(?P<cable>\d+))?")
+_AT = re.compile(rf"(?P<family>{'|'.join(TIMED)}):(?P<t>[^_]+)(?:_(?P<cable>\d+))?")
 
 
 def allowed_outputs(m: int | None = None) -> str:
     """The output names this module understands, as one line for error messages."""
     cables = f"1..{m}" if m else "1..m"
     names = [f"{k}, {k}_<i>" if o.per_cable else k for k, o in OUTPUTS.items()]
-    return f"{', '.join(names)}, {TENSION_AT}:<t> or {TENSION_AT}:<t>_<i> (i = cable {cables}, t in s)"
+    timed = [f"{k}:<t>, {k}:<t>_<i>" if k == TENSION_AT or AFTER[k][1] else f"{k}:<t>" for k in TIMED]
+    return f"{', '.join(names)}, {', '.join(timed)} (i = cable {cables}, t in s)"
 
 
 def _unknown(name: str, m: int | None, why: str = "unknown output") -> OutputError:
     import difflib
 
-    close = difflib.get_close_matches(name, [*OUTPUTS, TENSION_AT], n=2)
+    close = difflib.get_close_matches(name, [*OUTPUTS, *TIMED], n=2)
     hint = f"; did you mean {' or '.join(map(repr, close))}?" if close else ""
     return OutputError(f"{why} {name!r}{hint} Allowed: {allowed_outputs(m)}")
 
@@ -119,13 +130,16 @@ def _cable(name: str, text: str | None, m: int) -> int | None:
     return i
 
 
-def _time(name: str, text: str, t_end: float | None) -> float:
+def _time(name: str, text: str, t_end: float | None, before_end: bool = False) -> float:
+    # ``before_end``: an output over the samples after t needs at least one interval of them, so t < t_end
     try:
         t = float(text)
     except ValueError:
         raise _unknown(name, None, f"time {text!r} is not a number in output") from None
-    if not np.isfinite(t) or t < 0 or (t_end is not None and t > t_end):
-        limit = f"0 <= t <= t_end = {t_end:g} s" if t_end is not None else "0 <= t <= t_end"
+    past = t_end is not None and (t >= t_end if before_end else t > t_end)
+    if not np.isfinite(t) or t < 0 or past:
+        op = "<" if before_end else "<="
+        limit = f"0 <= t {op} t_end = {t_end:g} s" if t_end is not None else f"0 <= t {op} t_end"
         raise OutputError(f"output {name!r}: time t = {text} s is outside the simulated interval; allowed: {limit}")
     return t
 
@@ -136,7 +150,8 @@ def parse_output(name: str, m: int, t_end: float | None = None) -> tuple[str, in
     Raises
     ------
     OutputError
-        Unknown family, cable outside 1..m, or a time outside [0, t_end].
+        Unknown family, cable outside 1..m, or a time outside [0, t_end] ([0, t_end) for the ``*_after``
+        families), or a cable given to a family that has none (``peak_roll_after:<t>``).
 
     Examples
     --------
@@ -147,7 +162,10 @@ def parse_output(name: str, m: int, t_end: float | None = None) -> tuple[str, in
         raise OutputError(f"output {name!r}: expected a name (str). Allowed: {allowed_outputs(m)}")
     at = _AT.fullmatch(name)
     if at:
-        return TENSION_AT, _cable(name, at["cable"], m), _time(name, at["t"], t_end)
+        family = at["family"]
+        if at["cable"] is not None and family in AFTER and not AFTER[family][1]:
+            raise _unknown(name, m, f"{family} is one value for the platform, not per cable: no cable in output")
+        return family, _cable(name, at["cable"], m), _time(name, at["t"], t_end, before_end=family in AFTER)
     if name in OUTPUTS:
         return name, None, None
     suffixed = _SUFFIX.fullmatch(name)
@@ -157,11 +175,13 @@ def parse_output(name: str, m: int, t_end: float | None = None) -> tuple[str, in
 
 
 def expand_outputs(names: Iterable[str], m: int, t_end: float | None = None) -> list[str]:
-    """Check output names and expand ``tension_at:<t>`` into one name per cable; duplicates are refused."""
+    """Check output names and expand ``tension_at:<t>`` and ``tension_range_after:<t>`` into one name per
+    cable; duplicates are refused."""
     out: list[str] = []
     for name in names:
         family, cable, _ = parse_output(name, m, t_end)
-        out += [f"{name}_{i}" for i in range(1, m + 1)] if family == TENSION_AT and cable is None else [name]
+        per_cable = family == TENSION_AT or (family in AFTER and AFTER[family][1])
+        out += [f"{name}_{i}" for i in range(1, m + 1)] if per_cable and cable is None else [name]
     dup = sorted({n for n in out if out.count(n) > 1})
     if dup:
         raise OutputError(f"outputs {dup} are asked for more than once")
@@ -181,6 +201,9 @@ def evaluate_outputs(ds: xr.Dataset, names: Iterable[str]) -> np.ndarray:
                 raise OutputError(f"output {name!r} stands for one value per cable: expand it with expand_outputs")
             values.append(float(np.interp(t, ds.time.values, ds.tension.values[:, cable - 1])))
             continue
+        if family in AFTER:
+            values.append(_after(ds, name, family, cable, t))
+            continue
         if family not in cache:  # a family is computed once for all its cables
             cache[family] = OUTPUTS[family].compute(ds)
         vec = cache[family]
@@ -190,13 +213,24 @@ def evaluate_outputs(ds: xr.Dataset, names: Iterable[str]) -> np.ndarray:
     return np.array(values, float)
 
 
+def _after(ds: xr.Dataset, name: str, family: str, cable: int | None, t: float) -> float:
+    # a sample that lands on t up to rounding (the grid is k * dt) is at t, not before it
+    k = ds.time.values >= t - 1e-9 * max(1.0, abs(t))
+    if family == "peak_roll_after":
+        return float(np.abs(ds.alpha.values[k]).max())
+    if cable is None:
+        raise OutputError(f"output {name!r} stands for one value per cable: expand it with expand_outputs")
+    ten = ds.tension.values[k, cable - 1]
+    return float(ten.max() - ten.min())
+
+
 def output_unit(name: str) -> str:
     """The SI unit of an output name.
 
     Examples
     --------
-    >>> output_unit("peak_roll"), output_unit("tension_at:3_2")
-    ('rad', 'N')
+    >>> output_unit("peak_roll"), output_unit("tension_at:3_2"), output_unit("peak_roll_after:2")
+    ('rad', 'N', 'rad')
     """
     family, _, _ = parse_output(name, m=10**6)
-    return "N" if family == TENSION_AT else OUTPUTS[family].unit
+    return "N" if family == TENSION_AT else AFTER[family][0] if family in AFTER else OUTPUTS[family].unit

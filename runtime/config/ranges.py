@@ -14,6 +14,8 @@ name                                   sets
 ``sheave_m_<i>_<j>``, ``sheave_s_<i>_<j>``  sheave j of cable i (mass, position)
 ``amplitude``, ``frequency``, ...      that profile key of every actuator having it
 ``actuators.<NAME>.<key>``             that profile key of actuator NAME
+``actuators.<NAME>.base.<key>``        that key of the base of actuator NAME's shaped
+                                       profile (its sine's amplitude, say)
 =====================================  ===============================================
 
 A name that sets several values (``E``, ``sheave_m``, ``amplitude``) sets
@@ -88,7 +90,8 @@ def allowed_names(sc: Scenario) -> str:
     return (
         f"{', '.join(SCALARS)}, {', '.join(INERTIA)}; {per} (all cables) or {per_i} (cable i = 1..{sc.model.m}); "
         f"sheave_m, sheave_m_<i>, sheave_m_<i>_<j>, sheave_s_<i>_<j>; profile keys "
-        f"({', '.join(NUMERIC_PROFILE_KEYS)}) or actuators.<NAME>.<key> (NAME: {acts})"
+        f"({', '.join(NUMERIC_PROFILE_KEYS)}), actuators.<NAME>.<key> or actuators.<NAME>.base.<key> "
+        f"(NAME: {acts})"
     )
 
 
@@ -105,6 +108,8 @@ def _values(sc: Scenario) -> dict[str, Any]:
     vals["model.sheave_m"], vals["model.sheave_s"] = sc.model.sheave_masses(), sc.model.sheave_positions()
     for act, cfg in sc.actuators.items():
         vals.update({f"actuators.{act}.{k}": float(cfg[k]) for k in NUMERIC_PROFILE_KEYS if k in cfg})
+        base = cfg.get("base") if isinstance(cfg.get("base"), dict) else {}  # a shaped profile's base table
+        vals.update({f"actuators.{act}.base.{k}": float(base[k]) for k in NUMERIC_PROFILE_KEYS if k in base})
     return vals
 
 
@@ -150,19 +155,12 @@ def _sheave_slots(sc: Scenario, name: str, key: str, rest: list[str]) -> list:
 
 def _profile_slots(sc: Scenario, name: str) -> list:
     if name.startswith("actuators."):
-        parts = name.split(".")
-        if (
-            len(parts) != 3
-            or parts[1] not in sc.actuators
-            or parts[2] not in sc.actuators[parts[1]]
-            or parts[2] not in NUMERIC_PROFILE_KEYS
-        ):
+        vals = _values(sc)
+        if name not in vals:
+            keys = {a: [k.split(".", 2)[2] for k in vals if k.startswith(f"actuators.{a}.")] for a in sc.actuators}
             raise RangesError(
                 f"study parameter {name!r}: no such numeric profile key; actuators and their keys: "
-                + "; ".join(
-                    f"{a}: {', '.join(k for k in c if k in NUMERIC_PROFILE_KEYS) or '-'}"
-                    for a, c in sc.actuators.items()
-                )
+                + "; ".join(f"{a}: {', '.join(ks) or '-'}" for a, ks in keys.items())
             )
         return [(name, ())]
     slots = [(f"actuators.{a}.{name}", ()) for a, cfg in sc.actuators.items() if name in cfg]
