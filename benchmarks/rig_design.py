@@ -13,7 +13,8 @@ paper rig's optimum (``paper-swing-start``). ``lhs``: ``cs.Study(method="latin")
 with the same fixed smooth start, a ZVD shaper tuned once to the nominal rig's modes (as a study holds a
 shaper while it varies the rig) shaping that point's sine. The best range on cables 1 and 2 after t_s among
 the points that ran (never slack), stay under the tension limit and roll within the goal's band (peak |alpha|
-after t_s). Each writes ``<mode>.json`` into ``--out``.
+after t_s), and that point once more with the shaper tuned to its own modes (``best_own_start``: the start
+the direct baseline gave every point). Each writes ``<mode>.json`` into ``--out``.
 """
 
 from __future__ import annotations
@@ -30,7 +31,9 @@ import cableswing as cs
 from cableswing.analysis.study_backends import OK
 from cableswing.config.cases import load_scenario
 from cableswing.config.goals import load_goal
+from cableswing.core.model import load_model
 from cableswing.core.pipeline import simulate
+from cableswing.core.shaper_tuning import tune_to_modes
 
 sys.path.insert(0, str(Path(__file__).parent))
 from optimum_residual import residual  # noqa: E402
@@ -143,6 +146,12 @@ def lhs(out: Path, points: int, seed: int, resume: bool) -> dict:
     ok = [r for r in rows if r["ok"] and r["roll_margin_rad"] >= 0 and r["peak_tension_N"] <= goal.limits.tension[1]]
     best = min(ok, key=lambda r: r["range_cables_1_2_N"], default=None)
     summary = res.summary()
+    # the fixed start rings where the radius moves the roll mode off the nominal rig's (2.2 Hz at 2.07 m): the
+    # best point once more with the shaper tuned to its own modes, the start the direct baseline gave each point
+    own = None
+    if best is not None:
+        point = sc.replace(joint_radius=best["joint_radius"], **{"actuators.A.base.amplitude": best["amplitude"]})
+        own = after_ts(simulate(tune_to_modes(point, load_model(**point.model_spec()))), goal.t_s, 0.1, (lo, hi))
     return {
         "command": "cs.Study(method='latin') on the inner model, the ZVD-shaped sine tuned to the nominal rig",
         "points": points,
@@ -154,6 +163,7 @@ def lhs(out: Path, points: int, seed: int, resume: bool) -> dict:
         "model": summary["model"],
         "feasible": len(ok),
         "best": best,
+        "best_own_start": own,
         "rows": rows,
     }
 
