@@ -151,3 +151,14 @@ def test_a_latin_study_of_a_simulation_reports_no_indices(tmp_path):
     one = simulate(apply_sample(sc, params, res.ds.X.values[0]))
     names = [str(o) for o in res.ds.output.values]
     np.testing.assert_allclose(res.ds.Y.values[0], evaluate_outputs(one, names), rtol=1e-4)
+
+
+def test_cli_latin_study_says_it_has_no_indices_and_writes_no_plot(tmp_path, capsys):
+    from cableswing.cli import main
+
+    args = ["study", "--case", "paper-swing", "--set", "n=2", "--set", "t_end=1", "--set", "eta=1e-4"]
+    args += ["--ranges", "paper-swing", "--method", "latin", "--samples", "2", "--outputs", "peak_roll_after:0.5"]
+    assert main([*args, "--out", str(tmp_path / "lhs")]) == 0
+    out = capsys.readouterr().out
+    assert "latin study: 2 runs, 0 failed" in out and "analysis: no indices" in out
+    assert sorted(p.name for p in (tmp_path / "lhs").iterdir() if not p.name.startswith(".")) == ["study.nc"]
