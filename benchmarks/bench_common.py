@@ -242,6 +242,24 @@ def write_json(path: Path, data: dict) -> None:
         Path(tmp).write_text(json.dumps(jsonable(data), indent=1))
 
 
+def command_line() -> str:
+    """The command that is running, as the docs quote it: ``.venv/bin/python benchmarks/<script>.py ...``."""
+    script = Path(sys.argv[0]).resolve()
+    script = script.relative_to(ROOT) if ROOT in script.parents else script
+    return " ".join([".venv/bin/python", str(script), *sys.argv[1:]])
+
+
+def write_record(path: Path, data: dict, load_start: tuple | None = None) -> None:
+    """A benchmark's numbers to ``path`` atomically, with the command line, the date (UTC) and the load average
+    (at the start, if given, and now) that the docs' tables quote beside them."""
+    head = {"command": command_line(), "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())}
+    if load_start is not None:
+        head["loadavg_start"] = load_start
+    head["loadavg_end"] = os.getloadavg()
+    head["cores"] = os.cpu_count()
+    write_json(path, {**head, **data})
+
+
 def case_json(name: str, res: dict, quick: bool) -> Path:
     """Where a case's numbers go: beside its plot, else benchmarks/<case>.json (results/<case>-quick.json)."""
     if res.get("png"):
@@ -254,10 +272,7 @@ def write_case(name: str, res: dict, args: argparse.Namespace, started: dict) ->
     run), the options, then the case's own numbers."""
     path = case_json(name, res, args.quick)
     options = {k: v for k, v in vars(args).items() if k != "child"}
-    script = Path(sys.argv[0]).resolve()
-    script = script.relative_to(ROOT) if ROOT in script.parents else script
-    command = " ".join([".venv/bin/python", str(script), *sys.argv[1:]])
-    write_json(path, {"case": name, "command": command, "machine": started, "args": options, **res})
+    write_json(path, {"case": name, "command": command_line(), "machine": started, "args": options, **res})
     return path
 
 

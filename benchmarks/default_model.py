@@ -12,7 +12,8 @@ threshold, the fastest configuration that reaches it.
     CABLESWING_MODEL_PATH=/tmp/cs-models .venv/bin/python benchmarks/default_model.py --eta 0 --ns 4,8,12
 
 The reference is kept in --cache (one .npy per eta), so that reruns skip it. The machine may be shared:
-compare times within one run.
+compare times within one run. ``--json FILE`` writes every row, atomically, with the command line, the date and
+the load average (the README's table quotes ``--json benchmarks/default_model.json``).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from bench_common import write_record
 
 from cableswing import Simulation, load_case
 
@@ -70,8 +72,10 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--thresholds", default="2,5,20", help="errors [N] to report the fastest run for")
     ap.add_argument("--cache", type=Path, default=Path("/tmp/cs-default-model"))
+    ap.add_argument("--json", type=Path, help="write every row here")
     a = ap.parse_args()
-    print(f"load average before: {os.getloadavg()[0]:.2f} (2 cores, shared)")
+    load_start = os.getloadavg()
+    print(f"load average before: {load_start[0]:.2f} (2 cores, shared)")
     T_ref = reference(a.eta, a.t_end, a.cache)
     rows = []
     print(
@@ -100,6 +104,10 @@ def main() -> None:
             f"{r['solve_s']:.3f} s integration, {r['total_s']:.3f} s run, error {r['error_N']:.3g} N"
         )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
+    if a.json:
+        record = {"eta_s": a.eta, "t_end": a.t_end, "reference": REFERENCE, "repeat": a.repeat, "rows": rows}
+        write_record(a.json, record, load_start)
+        print(f"wrote {a.json}")
 
 
 if __name__ == "__main__":

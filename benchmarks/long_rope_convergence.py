@@ -10,14 +10,20 @@ rope's largest tension and max |T_n - T_finest| of the joint tension history aga
         --rtol 1e-9 --set sheave_m=1.0
 
 ``--set`` takes the command line's overrides (``key=value``, TOML values, a whole table too).
+
+Writes every number to ``--json`` (default ``benchmarks/long_rope_convergence-<case>.json``, with ``--set``
+``results/long_rope_convergence-<case>-set.json``), with the command line, the date and the load average.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
+from pathlib import Path
 
 import numpy as np
+from bench_common import HERE, ROOT, write_record
 
 from cableswing import Simulation, load_case
 from cableswing.config.overrides import apply_overrides
@@ -30,7 +36,14 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=5.0)
     ap.add_argument("--rtol", type=float, default=1e-8)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a scenario override")
+    ap.add_argument("--json", type=Path, help="where the numbers go (default: see above)")
     args = ap.parse_args()
+    out = args.json or (
+        ROOT / "results" / f"long_rope_convergence-{args.case}-set.json"
+        if args.set
+        else HERE / f"long_rope_convergence-{args.case}.json"
+    )
+    load_start = os.getloadavg()
     ns = [int(n) for n in args.ns.split(",")]
     runs = {}
     for n in ns:
@@ -46,13 +59,28 @@ def main() -> None:
         f"difference against n = {ns[-1]}"
     )
     print("   n  joint static N  rope static max N  joint max N  rope max N  max|T - T_ref| N  run s")
+    rows = []
     for n, (st, res, wall) in runs.items():
         s = res.summary()
-        diff = np.abs(res.ds.tension.values - ref).max()
+        row = {
+            "n": n,
+            "joint_static_N": float(st.tension.max()),
+            "rope_static_max_N": float(st.rope_tension_max.max()),
+            "joint_max_N": float(max(s["tension_max_N"])),
+            "rope_max_N": float(max(s["rope_tension_max_N"])),
+            "max_abs_T_minus_T_ref_N": float(np.abs(res.ds.tension.values - ref).max()),
+            "run_s": wall,
+            "integrator": res.ds.attrs.get("integrator"),
+            "n_steps": int(res.ds.attrs["n_steps"]),
+        }
+        rows.append(row)
         print(
-            f"{n:4d} {st.tension.max():15.3f} {st.rope_tension_max.max():18.3f} {max(s['tension_max_N']):12.3f} "
-            f"{max(s['rope_tension_max_N']):11.3f} {diff:17.3f} {wall:6.2f}"
+            f"{n:4d} {row['joint_static_N']:15.3f} {row['rope_static_max_N']:18.3f} {row['joint_max_N']:12.3f} "
+            f"{row['rope_max_N']:11.3f} {row['max_abs_T_minus_T_ref_N']:17.3f} {wall:6.2f}"
         )
+    record = {"case": args.case, "set": args.set, "basis": "enriched", "rtol": args.rtol, "t_end": args.t_end}
+    write_record(out, record | {"reference_n": ns[-1], "rows": rows}, load_start)
+    print(f"wrote {out}")
 
 
 if __name__ == "__main__":

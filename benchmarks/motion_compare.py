@@ -21,7 +21,8 @@ run and after T_s), residual tilt and bounce amplitudes after T_s
 (:func:`cableswing.analysis.residual_oscillation.residual_oscillation`), the peak force of each
 actuator (the sum over its cables of ``actuator_force``), and the wall time of the simulation at the
 scenario's tolerances (rtol 1e-6, atol 1e-9; ``--rtol``, ``--atol``). Prints a table; ``--json FILE`` writes
-everything.
+everything, atomically, with the command line, the date and the load average (benchmarks/README.md quotes
+``--json benchmarks/motion_compare.json``).
 """
 
 from __future__ import annotations
@@ -34,10 +35,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from bench_common import write_record
 
 import cableswing as cs
 from cableswing.analysis.residual_oscillation import residual_oscillation
-from cableswing.io.atomic import atomic_path
 
 MODELS = {
     # the static cable shape is exact in the enriched basis at any n (README: n = 2, 4 give the same error)
@@ -165,6 +166,7 @@ def main(argv=None) -> int:
     ap.add_argument("--atol", type=float, default=1e-9)
     ap.add_argument("--json", type=Path, help="write every number here")
     args = ap.parse_args(argv)
+    load_start = os.getloadavg()
     models = [m for m in args.models.split(",") if m]
     unknown = [m for m in models if m not in MODELS]
     if unknown or args.tune_on not in MODELS:
@@ -201,13 +203,12 @@ def main(argv=None) -> int:
             "mode_frequencies_hz": modes,
             "runs": {f"{motion}/{model}": r for (motion, model), r in runs.items()},
             "steady_band": steady,
-            "load_average": os.getloadavg(),
             "rtol": args.rtol,
             "atol": args.atol,
             "note": "wall times on a shared machine; undamped (eta = 0)",
         }
-        with atomic_path(args.json) as tmp:
-            tmp.write_text(json.dumps(out, indent=1))
+        write_record(args.json, out, load_start)
+        print(f"wrote {args.json}")
     return 0
 
 
