@@ -118,7 +118,7 @@ def test_ctrl_c_is_an_interruption_at_any_phase(tmp_path, delay):
 #: swallowed one (the run went on and wrote its result), a dataclass's __set_name__ turned one into a RuntimeError
 LOST_CTRL_C = """
 import os, signal, sys, time
-import cableswing.core.initial_state as where
+import cableswing.core.resolve as where  # where a run solves its statics
 from cableswing.__main__ import main
 solve = where.static_equilibrium
 def interrupted_inside(*args):
