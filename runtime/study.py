@@ -26,10 +26,11 @@ from .analysis.global_sensitivity import (
     RESULT_FILE,
     has_indices,
     plot_indices,
+    run_counts,
     run_definition,
     scenario_study,
 )
-from .analysis.study_backends import FAILED, PENDING, check_backend
+from .analysis.study_backends import FAILED, check_backend
 from .config.cases import as_scenario
 from .config.scenario import Scenario
 from .io.result_folder import check_writable, result_folder
@@ -59,8 +60,7 @@ class StudyResult:
 
     def counts(self) -> dict:
         """Runs in all, done (ok or failed) and failed."""
-        s = self.ds.status.values
-        return {"runs": int(s.size), "done": int((s != PENDING).sum()), "failed": int((s == FAILED).sum())}
+        return run_counts(self.ds)
 
     def summary(self) -> dict:
         """Runs, failures (up to 5, with their reasons), time and backend, the analysis note, the indices per

@@ -32,31 +32,6 @@ def measured_references(tmp_path_factory):
         os.environ["CABLESWING_REFERENCES"] = old
 
 
-@pytest.fixture(scope="session", autouse=True)
-def shared_symbolic_functions():
-    """Each model's symbolic right-hand sides built once for the session, not once per fresh model (every
-    Simulation given no model loads one): the condensed functions of paper n = 10 take 11.4 s to build on 2 cores
-    at load 4, enriched n = 1 1.8 s. Keyed by the model's folder and manifest (its files' digests), so a copy,
-    damaged or edited, is built on its own; compiling, the cache lookup and everything after stay per model."""
-    import json
-
-    from cableswing.core import condensed, reduced_ode
-
-    patch = pytest.MonkeyPatch()
-    for module in (condensed, reduced_ode):
-        built: dict = {}
-
-        def shared(model, original=module.symbolic_functions, built=built):
-            key = (str(model.path.resolve()), json.dumps(model.manifest, sort_keys=True))
-            if key not in built:
-                built[key] = original(model)
-            return built[key]
-
-        patch.setattr(module, "symbolic_functions", shared)
-    yield
-    patch.undo()
-
-
 PAPER = {
     "g": 10.0,
     "m_c": 1.2e4,

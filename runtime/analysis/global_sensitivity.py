@@ -286,14 +286,15 @@ def _record(ds: xr.Dataset, batch: list[tuple]) -> int:
     return failed
 
 
-def _counts(ds: xr.Dataset) -> dict:
+def run_counts(ds: xr.Dataset) -> dict:
+    """A study Dataset's runs in all, done (ok or failed) and failed."""
     s = ds.status.values
     return {"runs": int(s.size), "done": int((s != PENDING).sum()), "failed": int((s == FAILED).sum())}
 
 
 def _checkpoint(ds: xr.Dataset, path: Path | None) -> None:
     if path is not None:
-        ds.attrs.update({f"n_{k}": v for k, v in _counts(ds).items()})
+        ds.attrs.update({f"n_{k}": v for k, v in run_counts(ds).items()})
         write_netcdf(ds, path)
 
 
@@ -396,7 +397,7 @@ def has_indices(ds: xr.Dataset) -> bool:
 
 def plot_indices(ds: xr.Dataset, path: Path) -> Path:
     """Bar chart per output of the study's indices, with their confidence intervals."""
-    counts = _counts(ds)
+    counts = run_counts(ds)
     return plot_study_indices(ds, path, counts["runs"], counts["failed"])
 
 
@@ -493,24 +494,24 @@ def _run(d, evaluate, path, workers, scheduler, progress, resume, checkpoint_s, 
 
     ds = _start(d, path, resume)
     rows = np.flatnonzero(ds.status.values == PENDING)
-    done_before = _counts(ds)["done"]  # nothing new to keep: a refused backend leaves no file behind
+    done_before = run_counts(ds)["done"]  # nothing new to keep: a refused backend leaves no file behind
     t0, last = time.perf_counter(), time.monotonic()
-    with _progress_bar(_counts(ds), progress) as bar:
+    with _progress_bar(run_counts(ds), progress) as bar:
         try:
             if rows.size:
                 with closing(evaluate_rows(evaluate, ds.X.values, rows, workers, scheduler)) as batches:
                     for batch in batches:
                         _record(ds, batch)
                         interrupts.check()
-                        bar.set_postfix_str(f"{_counts(ds)['failed']} failed", refresh=False)
+                        bar.set_postfix_str(f"{run_counts(ds)['failed']} failed", refresh=False)
                         bar.update(len(batch))
                         if callback is not None:
-                            callback(_counts(ds))
+                            callback(run_counts(ds))
                         if time.monotonic() - last >= checkpoint_s:
                             _checkpoint(ds, path)
                             last = time.monotonic()
         except BaseException:
-            if _counts(ds)["done"] > done_before:
+            if run_counts(ds)["done"] > done_before:
                 _checkpoint(ds, path)  # an interruption keeps every finished run
             raise
     wall = time.perf_counter() - t0

@@ -22,6 +22,7 @@ Environment (see :mod:`cableswing.settings`): ``CABLESWING_CACHE``, ``CC``,
 from __future__ import annotations
 
 import hashlib
+import json
 import logging
 import subprocess
 import tempfile
@@ -204,16 +205,27 @@ def compile_functions(name: str, functions: list[ca.Function], jacobians: dict |
     return {f.name(): ca.external(f.name(), str(lib)) for f in functions}
 
 
+#: the symbolic functions of every model loaded in this process, by its folder, manifest and kind
+_SYMBOLIC: dict = {}
+
+
+def _symbolic(model, kind: str, build):
+    """``build()`` once per process for a model's files, not once per loaded Model: every Simulation given no
+    model loads a fresh one, and for both variants (a periodic start's plant runs in the VM, the run compiled).
+    The condensed paper n = 10 functions take 11.4 s to build (2 cores, load 4). A copy of a model, damaged or
+    edited, has another folder or manifest and is built on its own."""
+    key = (str(Path(model.path).resolve()), json.dumps(model.manifest, sort_keys=True), kind)
+    if key not in _SYMBOLIC:
+        _SYMBOLIC[key] = build()
+    return _SYMBOLIC[key]
+
+
 def model_functions(model, kind: str, build, compiled: bool = True) -> dict[str, ca.Function]:
     """``build()`` -> (functions, jacobians) of one model, by name, built once per model and ``kind``; compiled
     (C, cached by :func:`compile_functions`) unless ``compiled`` is false."""
     key = (kind, compiled)
     if key not in model.cache:
-        # built once for both variants (a periodic start's plant runs in the VM, the run compiled): the condensed
-        # paper n = 10 functions took 15 s to build, on 2 cores at load 5
-        if (kind, "symbolic") not in model.cache:
-            model.cache[(kind, "symbolic")] = build()
-        functions, jacobians = model.cache[(kind, "symbolic")]
+        functions, jacobians = _symbolic(model, kind, build)
         name = f"{model.name.replace('-', '_')}_{kind}"
         model.cache[key] = (
             compile_functions(name, functions, jacobians) if compiled else {f.name(): f for f in functions}
