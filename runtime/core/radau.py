@@ -229,7 +229,7 @@ def _compiler() -> tuple[str, str]:
     return cc
 
 
-def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -> tuple[Path]:
+def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -> Path:
     """The model's part of the library (radau_ode, radau_jac) as a cached object file: compiled once per
     model, however many actuation profiles it is linked with.
 
@@ -243,17 +243,17 @@ def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -
     ]
     with ThreadPoolExecutor(max_workers=min(len(jobs), os.cpu_count() or 1)) as pool:
         objs = list(pool.map(lambda job: _cached_object(*job, cc, progress), jobs))
-    return (objs[0],)
+    return objs[0]
 
 
 def compile_integrator(
-    model_objs: tuple[Path, ...], act: ca.Function, n_x: int, n_p: int, parameters: ca.Function | None = None
+    model_obj: Path, act: ca.Function, n_x: int, n_p: int, parameters: ca.Function | None = None
 ) -> ctypes.CDLL:
     """radau5.c, the model's object file and the actuation profile, linked into one library (cached), loaded.
 
     Parameters
     ----------
-    model_objs : tuple of Path
+    model_obj : Path
         From :func:`model_object`: radau_ode and radau_jac, functions of (x, l, v, a, k). x must be
         (q, qd, w) with q' = qd and w' independent of w: radau5.c condenses its linear systems on that.
     act : casadi.Function
@@ -270,12 +270,12 @@ def compile_integrator(
     """
     cc = _compiler()
     objs = [
-        *model_objs,
+        model_obj,
         _cached_object(_generate("radau_actuation", {"radau_act": act}), GEN_FLAGS, "radau_act", cc),
         _cached_object(C_SOURCE.read_text(), RADAU_FLAGS, "radau5", cc),
     ]
     key = hashlib.sha256("\0".join(o.name for o in objs).encode()).hexdigest()
-    path = cache_dir() / f"{model_objs[0].name.split('-')[0]}-{key[:20]}.so"
+    path = cache_dir() / f"{model_obj.name.split('-')[0]}-{key[:20]}.so"
     if not digest_ok(path):
         _run_cc([cc[0], "-shared", *map(str, objs), "-o", "{out}", "-lm"], None, path, cc[0])
     lib = _load(path)
