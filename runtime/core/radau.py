@@ -40,6 +40,7 @@ import subprocess
 import tempfile
 import time as _time
 from concurrent.futures import ThreadPoolExecutor
+from functools import cache
 from pathlib import Path
 
 import casadi as ca
@@ -52,10 +53,16 @@ from .model import Model
 from .reduced_ode import independent, reduced_functions
 
 C_SOURCE = Path(__file__).with_name("radau5.c")
-#: the generated functions at CasADi's -O1 (compile time, see compiled.FLAGS); the integrator at -O3, which
-#: vectorises the LU's row updates: one real and one complex factorisation at nq = 42 take 27 us, 54 us at -O2
-#: (-march=native: 20 us, but the cache may be shared between machines)
+#: the generated Jacobian at CasADi's -O1 (compile time, see compiled.FLAGS; at -O0 the model's C compiles in
+#: 3.0 s rather than 8.1 s but paper-swing's integration takes 21.7 s rather than 12.6 s); the right-hand side,
+#: called 5 times a step, at -O3: paper n = 10's 220 kB of C compile in 5.2 s rather than 4.3 s, still within the
+#: Jacobian's 10.6 s beside it, and one evaluation takes 16.6 us rather than 21.8 us (benchmarks/radau_bench.py's
+#: piece costs, interleaved); the integrator at -O3, which vectorises the LU's row updates, and for this
+#: machine's own vector units where the compiler names them (:func:`native_flags`): a real and a complex
+#: factorisation at nq = 42 take 122 us at -O3, 62 us with -march=native (a dense 42 x 42 pair, quiet, this
+#: project's 2 GHz Xeon)
 GEN_FLAGS = ("-O1", "-fPIC")
+ODE_FLAGS = ("-O3", "-fPIC")
 RADAU_FLAGS = ("-O3", "-fPIC")
 #: RADAU5's defaults: at most NIT Newton iterations; keep J after a step whose Newton contraction was below THET.
 #: Measured on paper-swing (n = 10, eta = 1e-4 s), THET 0.1 (Hairer & Wanner's advice for costly Jacobians, and
@@ -179,9 +186,31 @@ def split_parametric(ode: ca.Function, jac: ca.Function) -> tuple[ca.Function, c
     )
 
 
-def _cached_object(src: str, flags: tuple, stem: str, cc: tuple, progress=None) -> Path:
-    """src compiled to an object file in the cache, named by a hash of src, the compiler and the flags."""
-    key = hashlib.sha256("\0".join([src, cc[1], " ".join(flags), ca.__version__]).encode()).hexdigest()
+@cache
+def native_flags(cc: str) -> tuple[tuple[str, ...], str]:
+    """(flags, the target they resolve to) for compiling radau5.c for this machine: -march=native with
+    -ffp-contract=off, so that the vector units change the speed and not the arithmetic (no fused multiply-adds:
+    the same results as without); ((), "") where the compiler does not say what native is (it then could not
+    key the cache by it, and the cache may be shared between machines)."""
+    try:
+        res = subprocess.run([cc, "-march=native", "-Q", "--help=target"], capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return (), ""
+    if res.returncode or "-march=" not in res.stdout:
+        return (), ""
+    return ("-march=native", "-ffp-contract=off"), res.stdout
+
+
+def radau_object(cc: tuple, progress=None) -> Path:
+    """radau5.c compiled for this machine (:func:`native_flags`), cached by the target too."""
+    flags, target = native_flags(cc[0])
+    return _cached_object(C_SOURCE.read_text(), RADAU_FLAGS + flags, "radau5", cc, progress, target)
+
+
+def _cached_object(src: str, flags: tuple, stem: str, cc: tuple, progress=None, target: str = "") -> Path:
+    """src compiled to an object file in the cache, named by a hash of src, the compiler, the flags and the
+    ``target`` they resolve to."""
+    key = hashlib.sha256("\0".join([src, cc[1], " ".join(flags), ca.__version__, target]).encode()).hexdigest()
     obj = cache_dir() / f"{stem}-{key[:20]}.o"
     if not digest_ok(obj):
         if progress and len(src) > 50000:
@@ -229,31 +258,35 @@ def _compiler() -> tuple[str, str]:
     return cc
 
 
-def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -> Path:
-    """The model's part of the library (radau_ode, radau_jac) as a cached object file: compiled once per
-    model, however many actuation profiles it is linked with.
+def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -> tuple[Path, ...]:
+    """The model's part of the library (radau_ode, radau_jac) as cached object files: compiled once per
+    model, however many actuation profiles they are linked with.
 
-    radau5.c compiles beside it, in a second compiler process (paper n = 10: the model's 756 kB of C take
-    about 13 s of CPU at -O1, radau5.c 2.1 s at -O3). The model is one unit: its right-hand side and Jacobian
-    share their subfunctions, and compiled apart they took 4.6 + 10.0 s."""
+    The right-hand side and the Jacobian are two units, compiled side by side, radau5.c after the smaller: for
+    paper n = 10 at -O1, 4.3 s (220 kB of C) and 10.6 s (704 kB), where as one unit sharing their subfunctions
+    they took 13 s, before radau5.c's 2 s."""
     cc = _compiler()
-    jobs = [
-        (_generate("radau_model", {"radau_ode": ode, "radau_jac": jac}), GEN_FLAGS, f"{name}_radau_model"),
-        (C_SOURCE.read_text(), RADAU_FLAGS, "radau5"),  # shared by every model: cached once per machine
-    ]
-    with ThreadPoolExecutor(max_workers=min(len(jobs), os.cpu_count() or 1)) as pool:
-        objs = list(pool.map(lambda job: _cached_object(*job, cc, progress), jobs))
-    return objs[0]
+    units = (("jac", jac, GEN_FLAGS), ("ode", ode, ODE_FLAGS))
+    sources = [(_generate(f"radau_model_{k}", {f"radau_{k}": f}), flags, f"{name}_radau_{k}") for k, f, flags in units]
+
+    def build(k: int) -> Path:
+        obj = _cached_object(*sources[k], cc, progress)
+        if k == len(sources) - 1:
+            radau_object(cc)  # shared by every model: cached once per machine
+        return obj
+
+    with ThreadPoolExecutor(max_workers=min(len(sources), os.cpu_count() or 1)) as pool:
+        return tuple(pool.map(build, range(len(sources))))
 
 
 def compile_integrator(
-    model_obj: Path, act: ca.Function, n_x: int, n_p: int, parameters: ca.Function | None = None
+    model_objs: tuple[Path, ...], act: ca.Function, n_x: int, n_p: int, parameters: ca.Function | None = None
 ) -> ctypes.CDLL:
     """radau5.c, the model's object file and the actuation profile, linked into one library (cached), loaded.
 
     Parameters
     ----------
-    model_obj : Path
+    model_objs : tuple of Path
         From :func:`model_object`: radau_ode and radau_jac, functions of (x, l, v, a, k). x must be
         (q, qd, w) with q' = qd and w' independent of w: radau5.c condenses its linear systems on that.
     act : casadi.Function
@@ -270,12 +303,12 @@ def compile_integrator(
     """
     cc = _compiler()
     objs = [
-        model_obj,
+        *model_objs,
         _cached_object(_generate("radau_actuation", {"radau_act": act}), GEN_FLAGS, "radau_act", cc),
-        _cached_object(C_SOURCE.read_text(), RADAU_FLAGS, "radau5", cc),
+        radau_object(cc),
     ]
     key = hashlib.sha256("\0".join(o.name for o in objs).encode()).hexdigest()
-    path = cache_dir() / f"{model_obj.name.split('-')[0]}-{key[:20]}.so"
+    path = cache_dir() / f"{model_objs[0].name.split('-')[0].removesuffix('_jac')}-{key[:20]}.so"
     if not digest_ok(path):
         _run_cc([cc[0], "-shared", *map(str, objs), "-o", "{out}", "-lm"], None, path, cc[0])
     lib = _load(path)

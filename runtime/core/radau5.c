@@ -71,8 +71,9 @@ static int jac(Rad* r, double t, const double* x) {
 
 /* ---------------------------------------------------------------- dense LU, partial pivoting, row-major
  * Hand-written: CasADi ships LAPACK only inside a plugin and this machine has no system LAPACK; at this size
- * it loses nothing: one real and one complex factorisation at nq = 42 take 24 us here (gcc -O3), OpenBLAS's
- * dgetrf + zgetrf 23 us (7.7 + 15.3, scipy, one thread); at the full size 86, 140 us against 156 us. */
+ * it loses nothing: one real and one complex dense factorisation at nq = 42 take 122 us on this project's 2 GHz
+ * Xeon at gcc -O3, 62 us with -march=native (as radau.py compiles it), OpenBLAS's dgetrf + zgetrf about 125 us
+ * (scipy's lu_factor, one thread, less its call overhead). */
 
 static int lu_real(double* a, int n, int* piv) {
   for (int k = 0; k < n; ++k) {

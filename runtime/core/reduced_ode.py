@@ -112,32 +112,44 @@ def _mx_inputs(sym: ReducedSymbols):
     return [ca.MX.sym(k, s.sparsity()) for k, s in zip(INPUTS, sym.inputs)]
 
 
+def _affine(y: ca.SX, a: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """(dy/da, y at a = 0) of a y affine in a; refused otherwise (the model's lam and actuator force are, being
+    linear in the accelerations)."""
+    dy = ca.jacobian(y, a)
+    if ca.depends_on(dy, a):
+        raise ValueError("the model's multipliers or actuator forces are not affine in the accelerations")
+    return dy, ca.substitute(y, a, ca.SX.zeros(a.sparsity()))
+
+
 def symbolic_functions(model: Model) -> tuple[list[ca.Function], dict]:
     """reduced_ode, its Jacobian blocks and reduced_outputs (not compiled)."""
     s = ReducedSymbols(model)
     nr, nx = s.nr, s.x.numel()
-    terms = ca.Function("reduced_terms", s.inputs, [s.Mr, s.r])
     a_bar = ca.SX.sym("a_bar", nr)
     u = ca.vertcat(s.l, s.v, s.a, s.p)
     resid = s.r - s.Mr @ a_bar
     qdd, lam = s.recover(a_bar)
     force = model["actuator_force"](s.q, s.qd, s.l, s.v, s.a, s.p, qdd, lam)
     dissipation = model["dissipation"](s.q, s.qd, s.l, s.v, s.a, s.p)
-    power = ca.vertcat(
-        WORK_SCALE * ca.vertcat(ca.dot(force, s.v), 2 * dissipation), SLACK_SCALE * ca.fmax(0, -lam) ** 2
-    )
+    work = WORK_SCALE * ca.vertcat(ca.dot(force, s.v), 2 * dissipation)
+    power = ca.vertcat(work, SLACK_SCALE * ca.fmax(0, -lam) ** 2)
+    terms = ca.Function("reduced_terms", s.inputs, [s.Mr, s.r, *_affine(lam, a_bar), *_affine(work, a_bar)])
     # separate functions, not one with several outputs: the state Jacobian (what CVODES asks for) computes
     # only its own blocks
     kx = ca.Function(
         "reduced_kx", s.inputs + [a_bar], [ca.jacobian(resid, s.x), ca.jacobian(power, s.x), ca.jacobian(power, a_bar)]
     )
     ku = ca.Function("reduced_ku", s.inputs + [a_bar], [ca.jacobian(resid, u), ca.jacobian(power, u)])
-    post = ca.Function("reduced_post", s.inputs + [a_bar], [s.q, s.qd, qdd, lam, power])
+    post = ca.Function("reduced_post", s.inputs + [a_bar], [s.q, s.qd, qdd, lam])
 
     X = _mx_inputs(s)
-    Mr, r = terms(*X)
+    Mr, r, lam_a, lam_0, work_a, work_0 = terms(*X)
     acc = ca.solve(Mr, r, "ldl")
-    q, qd, qdd_, lam_, P = post(*X, acc)
+    # the rates from terms' own evaluation, lam and the work affine in the accelerations: a second SX function
+    # of (x, acc) recomputed M's and Q's rows, 4.2k of the right-hand side's 11.3k lines of C (paper n = 10)
+    lam_acc = lam_a @ acc + lam_0
+    P = ca.vertcat(work_a @ acc + work_0, SLACK_SCALE * ca.fmax(0, -lam_acc) ** 2)
+    q, qd, qdd_, lam_ = post(*X, acc)
     ode = ca.Function("reduced_ode", X, [ca.vertcat(X[0][nr : 2 * nr], acc, P)], list(INPUTS), ["xdot"])
     out_xdot = ca.MX.sym("out_xdot", ode.sparsity_out(0))
     Kx, Px, Pa = kx(*X, acc)

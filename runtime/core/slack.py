@@ -115,18 +115,27 @@ def ode_advance(
 ) -> Advance:
     """advance(t0, x0, tau) for an ODE whose states from ``i_slack`` on are the scaled slack integrals."""
 
+    unit = []  # built on the first call: a run with no slack cable never bisects, and building it took 1.9 s
+    # (paper n = 10, make demo)
+
     def advance(t0, x0, tau):
         if "max_step_size" in options:  # a bound on the physical step: the unit interval below would scale it
             F = ca.integrator("slack_probe", "cvodes", dae, 0.0, [tau], options)
             x = F(x0=x0, p=np.concatenate([p, [t0]]))["xf"]
         else:
-            x = unit(x0=x0, p=np.concatenate([p, [t0, tau]]))["xf"]
+            if not unit:
+                unit.append(unit_integrator(dae, options))
+            x = unit[0](x0=x0, p=np.concatenate([p, [t0, tau]]))["xf"]
         x = np.asarray(x).ravel()
         return (x[i_slack:] - x0[i_slack:]) / SLACK_SCALE, tension(t0 + tau, x)
 
-    # one integrator for every length tau, over the unit interval with tau a parameter (t = s tau): the bisection
-    # asks for 40 lengths, and building an integrator for each took 0.26 s (paper-fig9 enriched n = 1, 2 cores
-    # at load 5), 10 s of a refinement
+    return advance
+
+
+def unit_integrator(dae: dict, options: dict) -> ca.Function:
+    """One integrator for every length tau, over the unit interval with tau a parameter (t = s tau): the bisection
+    asks for 40 lengths, and building an integrator for each took 0.26 s (paper-fig9 enriched n = 1, 2 cores at
+    load 5), 10 s of a refinement."""
     s, tau = ca.MX.sym("s"), ca.MX.sym("tau")
     scaled = {
         "t": s,
@@ -134,5 +143,4 @@ def ode_advance(
         "p": ca.vertcat(dae["p"], tau),
         "ode": tau * ca.substitute(dae["ode"], dae["t"], s * tau),
     }
-    unit = ca.integrator("slack_probe", "cvodes", scaled, 0.0, [1.0], options)
-    return advance
+    return ca.integrator("slack_probe", "cvodes", scaled, 0.0, [1.0], options)
