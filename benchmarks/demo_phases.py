@@ -30,6 +30,7 @@ HERE = Path(__file__).resolve().parent
 def child(out: str) -> None:
     """In the fresh process: wrap the phases, run the demo's command, print the intervals as JSON."""
     import cableswing.cli as cli  # the imports phase: what the CLI loads before any work
+    import cableswing.cli_prefetch as cli_prefetch
     import cableswing.simulation as simulation
     from cableswing.core import pipeline, radau
 
@@ -58,7 +59,8 @@ def child(out: str) -> None:
         ("compile: link", (radau,), "compile_integrator"),
         ("integration (C)", (radau,), "_solve"),
         ("result Dataset", (pipeline,), "dataset"),
-        ("converged reference", (simulation.Simulation,), "converged"),
+        ("converged reference: read beside the run", (cli_prefetch,), "measured_reference"),
+        ("converged reference: after the run", (simulation.Simulation,), "converged"),
         ("NetCDF files", (simulation,), "write_netcdf"),
         ("plots", (simulation.Result,), "plot"),
     )

@@ -38,6 +38,7 @@ from .analysis.condensed_validity import validity_text
 from .analysis.converged import BUDGET_S, TOLERANCE_N, converged_reference, ship_reference
 from .analysis.convergence_sweep import MODES
 from .analysis.global_sensitivity import RESULT_FILE
+from .cli_prefetch import Prefetch
 from .cli_text import fmt_kn, model_text, print_converged, print_study, print_summary, say
 from .config.cases import list_cases, load_case, load_scenario
 from .config.checks import ScenarioError
@@ -52,7 +53,7 @@ from .io.analysis_figures import plot_elasticities, plot_modes
 from .io.result_folder import result_folder
 from .io.results import write_netcdf
 from .optimization import Optimization
-from .simulation import Simulation
+from .simulation import Result, Simulation
 from .study import Study
 from .sweeps import AmplitudeStudy, ConvergenceStudy
 
@@ -71,9 +72,14 @@ def cmd_simulate(args) -> int:
     out = Path(args.out or sc.output.dir)
     with result_folder(out) as tmp:  # checked and locked before the work, swapped in whole after it
         sim = Simulation(sc)
+        plots = not args.no_plots and sc.output.plots
+        early = Prefetch(sim.scenario, plots, args.compare_converged)
         res = sim.run(progress=True, estimate_error=args.estimate_error)
-        converged = sim.converged(say=say) if args.compare_converged else None
-        names = [p.name for p in res.write(tmp, plots=not args.no_plots and sc.output.plots, converged=converged)]
+        converged = None
+        if args.compare_converged:
+            ref = early.converged()
+            converged = Result(ref.ds, ref.scenario) if ref is not None else sim.converged(say=say)
+        names = [p.name for p in res.write(tmp, plots=plots, converged=converged)]
     print_summary(sc, res)
     if converged is not None:
         print_converged(res, converged)

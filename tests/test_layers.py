@@ -35,7 +35,7 @@ LAYERS = [
     ("cableswing.core",),
     ("cableswing.analysis",),
     ("cableswing.simulation", "cableswing.study", "cableswing.optimization", "cableswing.sweeps"),
-    ("cableswing.cli", "cableswing.cli_text", "cableswing.__main__"),
+    ("cableswing.cli", "cableswing.cli_text", "cableswing.cli_prefetch", "cableswing.__main__"),
 ]
 
 

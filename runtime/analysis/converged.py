@@ -205,17 +205,26 @@ def converged_reference(
             unit = "a tension difference in N" if key == "tolerance" else "a wall time in s"
             raise ScenarioError(f"{key} = {value!r}: expected {unit}, > 0")
     levels = ladder(sc)
-    name = reference_name(sc, tolerance_N)
-    path = settings.reference_dir() / name
-    for found in (path, SHIPPED / name):
-        if cache and found.exists():
-            return _read(found, sc, tolerance_N)
+    found = measured_reference(sc, tolerance_N) if cache else None
+    if found is not None:
+        return found
     ref = _climb(sc, levels, tolerance_N, budget_s, say)
     ref.ds.attrs["converged_reference"] = json.dumps(ref.record())
     if cache:
+        path = settings.reference_dir() / reference_name(sc, tolerance_N)
         path.parent.mkdir(parents=True, exist_ok=True)
         write_netcdf(ref.ds, path)
     return ref
+
+
+def measured_reference(sc: Scenario, tolerance_N: float = TOLERANCE_N) -> ConvergedReference | None:
+    """The converged reference of ``sc`` measured before (this machine's, else the one the package ships), read
+    back; None if there is none (:func:`converged_reference` then measures it)."""
+    name = reference_name(sc, tolerance_N)
+    for found in (settings.reference_dir() / name, SHIPPED / name):
+        if found.exists():
+            return _read(found, sc, tolerance_N)
+    return None
 
 
 def reference_name(sc: Scenario, tolerance_N: float = TOLERANCE_N) -> str:
