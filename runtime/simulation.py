@@ -17,7 +17,7 @@ import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, partial
 from pathlib import Path
 
 import numpy as np
@@ -49,7 +49,8 @@ from .core.rope_tension import static_rope_tension
 from .core.shaper_tuning import untuned_actuators
 from .core.statics import StaticState
 from .io.comparison_figures import plot_tensions_against
-from .io.result_figures import plot_all
+from .io.figure_pool import Figure, FigurePool, draw
+from .io.result_figures import figures_to_draw
 from .io.result_folder import result_folder
 from .io.results import write_netcdf
 
@@ -189,39 +190,53 @@ class Result:
         m = self.scenario.model
         return f"{m.basis} n = {m.n}" + (", condensed" if m.reduction == "condensed" else "")
 
-    def plot(self, folder: str | Path, converged: Result | None = None) -> list[Path]:
+    def plot(self, folder: str | Path, converged: Result | None = None, workers: int | None = None) -> list[Path]:
         """tensions.png, pose.png, displacement.png and phase_q11.png in ``folder``; with a ``converged``
         result (:meth:`Simulation.converged`) also tensions_vs_converged.png: both models' tensions and
-        their pointwise difference."""
-        paths = plot_all(self.ds, Path(folder))
+        their pointwise difference. ``workers``: processes that draw them at once (default: one per core, on
+        Linux; :mod:`cableswing.io.figure_pool`)."""
+        return draw(self.figures(Path(folder), converged), workers)
+
+    def figures(self, folder: Path, converged: Result | None = None) -> dict[str, Figure]:
+        """What :meth:`plot` draws into ``folder``, by file name, each ready to draw."""
+        out = figures_to_draw(self.ds, folder)
         if converged is not None:
             ref_label = f"{converged.label()} (converged)"
-            paths.append(
-                plot_tensions_against(self.ds, converged.ds, Path(folder) / CONVERGED_FIGURE, self.label(), ref_label)
+            out[CONVERGED_FIGURE] = partial(
+                plot_tensions_against, self.ds, converged.ds, folder / CONVERGED_FIGURE, self.label(), ref_label
             )
-        return paths
+        return out
 
     def save(
-        self, folder: str | Path | None = None, plots: bool | None = None, converged: Result | None = None
+        self,
+        folder: str | Path | None = None,
+        plots: bool | None = None,
+        converged: Result | None = None,
+        workers: int | None = None,
     ) -> list[Path]:
         """``result.nc`` (and the plots) as one folder: it appears whole or not at all, replacing the old one.
 
         ``folder`` defaults to the scenario's ``output.dir``, ``plots`` to its ``output.plots``;
-        ``converged``: also converged.nc and tensions_vs_converged.png (:meth:`plot`).
+        ``converged``: also converged.nc and tensions_vs_converged.png (:meth:`plot`); ``workers`` as there.
         """
         folder = self.scenario.output.dir if folder is None else folder
         with result_folder(folder) as tmp:  # refuses "" and the current folder
-            names = [p.name for p in self.write(tmp, plots, converged)]
+            names = [p.name for p in self.write(tmp, plots, converged, workers)]
         return [Path(folder) / name for name in names]
 
-    def write(self, folder: Path, plots: bool | None = None, converged: Result | None = None) -> list[Path]:
+    def write(
+        self, folder: Path, plots: bool | None = None, converged: Result | None = None, workers: int | None = None
+    ) -> list[Path]:
         """``result.nc`` and, if ``plots`` (default: ``output.plots``), the plots into an existing ``folder``
-        (and ``converged``'s, as in :meth:`save`); :meth:`save` wraps it in a results folder that appears whole."""
+        (and ``converged``'s, as in :meth:`save`); :meth:`save` wraps it in a results folder that appears whole.
+        The plots are drawn by worker processes while this one writes the NetCDF files (``workers`` as in
+        :meth:`plot`)."""
         plots = self.scenario.output.plots if plots is None else plots
-        files = [write_netcdf(self.ds, folder / RESULT_FILE)]
-        if converged is not None:
-            files.append(write_netcdf(converged.ds, folder / CONVERGED_FILE))
-        return files + (self.plot(folder, converged) if plots else [])
+        with FigurePool(self.figures(Path(folder), converged) if plots else {}, workers) as pool:
+            files = [write_netcdf(self.ds, folder / RESULT_FILE)]
+            if converged is not None:
+                files.append(write_netcdf(converged.ds, folder / CONVERGED_FILE))
+            return files + pool.paths()
 
 
 class Simulation:

@@ -20,10 +20,12 @@ Examples
 from __future__ import annotations
 
 import json
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
+from .figure_pool import Figure, draw
 from .figures import FONT, LINESTYLES, new_figure, require, save_figure, style_axes, titled
 
 
@@ -185,16 +187,22 @@ def plot_rope_tension(ds, path) -> Path:
         return save_figure(fig, path)
 
 
-def plot_all(ds, out_dir) -> list[Path]:
+def figures_to_draw(ds, out_dir) -> dict[str, Figure]:
+    """The figures :func:`plot_all` writes into ``out_dir``, by file name, each ready to draw."""
+    out_dir = Path(out_dir)
+    drawn = {name: partial(fn, ds, out_dir / name) for name, fn in FIGURES.items()}
+    if "rope_tension_envelope_max" in ds:
+        drawn["rope_tension.png"] = partial(plot_rope_tension, ds, out_dir / "rope_tension.png")
+    return drawn
+
+
+def plot_all(ds, out_dir, workers: int | None = None) -> list[Path]:
     """Write tensions.png, pose.png, displacement.png, phase_q11.png and, for a result with the rope's tension
-    field, rope_tension.png into ``out_dir``.
+    field, rope_tension.png into ``out_dir``; ``workers``: processes that draw them at once (default: one per
+    core, on Linux; :mod:`cableswing.io.figure_pool`).
 
     Examples
     --------
     >>> # see the module example; returns the paths
     """
-    out_dir = Path(out_dir)
-    paths = [fn(ds, out_dir / name) for name, fn in FIGURES.items()]
-    if "rope_tension_envelope_max" in ds:
-        paths.append(plot_rope_tension(ds, out_dir / "rope_tension.png"))
-    return paths
+    return draw(figures_to_draw(ds, out_dir), workers)
