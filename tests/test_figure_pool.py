@@ -181,3 +181,40 @@ def test_stopping_the_parent_ends_its_workers_and_their_files(tmp_path, stop):
         # library use: Python's own ending of an unhandled interrupt, by the signal
         assert proc.returncode == -signal.SIGINT and "KeyboardInterrupt" in err
         assert out == "before the fork"
+
+
+#: `cableswing simulate` with its pose figure pressing Ctrl-C, as the terminal does: to the whole process group
+CTRL_C_WHILE_DRAWING = textwrap.dedent(
+    """
+    import os, signal, sys, time
+    from pathlib import Path
+    from cableswing.io import result_figures
+    from cableswing.__main__ import main
+
+    def pressed(ds, path):
+        (Path(sys.argv[1]) / f"pid-{os.getpid()}").touch()
+        os.killpg(0, signal.SIGINT)
+        time.sleep(120)
+
+    result_figures.FIGURES["pose.png"] = pressed
+    sys.exit(main(sys.argv[2:]))
+    """
+)
+
+
+@forks
+def test_ctrl_c_while_the_workers_draw_publishes_nothing(tmp_path):
+    out = tmp_path / "run"
+    short = ["--case", "paper-swing", "--set", "n=2", "--set", "t_end=0.5", "--set", "eta=1e-4"]
+    proc = subprocess.run(
+        [sys.executable, "-c", CTRL_C_WHILE_DRAWING, str(tmp_path), "simulate", *short, "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        start_new_session=True,
+    )
+    assert proc.returncode == 130, proc.stderr[-2000:]
+    assert proc.stderr.count("interrupted") == 1 and "Traceback" not in proc.stderr
+    (pid,) = [int(p.name[4:]) for p in tmp_path.glob("pid-*")]
+    assert not _alive(pid)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".run.lock", f"pid-{pid}"]  # no folder, no temporary one
