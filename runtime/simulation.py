@@ -49,7 +49,7 @@ from .core.rope_tension import static_rope_tension
 from .core.shaper_tuning import untuned_actuators
 from .core.statics import StaticState
 from .io.comparison_figures import plot_tensions_against
-from .io.figure_pool import Figure, FigurePool, draw
+from .io.figure_pool import Drawing, FigurePool, draw
 from .io.result_figures import figures_to_draw
 from .io.result_folder import result_folder
 from .io.results import write_netcdf
@@ -197,7 +197,7 @@ class Result:
         Linux; :mod:`cableswing.io.figure_pool`)."""
         return draw(self.figures(Path(folder), converged), workers)
 
-    def figures(self, folder: Path, converged: Result | None = None) -> dict[str, Figure]:
+    def figures(self, folder: Path, converged: Result | None = None) -> dict[str, Drawing]:
         """What :meth:`plot` draws into ``folder``, by file name, each ready to draw."""
         out = figures_to_draw(self.ds, folder)
         if converged is not None:

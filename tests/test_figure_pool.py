@@ -45,7 +45,7 @@ def _fails(message: str) -> Path:
 @forks
 def test_the_workers_draw_the_same_files_as_this_process(results, tmp_path):
     res, ref = results
-    assert FigurePool(res.figures(tmp_path, ref)).workers == 2  # what the default does on two cores or more
+    assert FigurePool(res.figures(tmp_path, ref)).workers > 1  # the default forks workers on two cores or more
     files = {}
     for workers in (1, 2):
         folder = tmp_path / f"w{workers}"

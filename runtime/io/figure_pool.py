@@ -44,16 +44,16 @@ from pathlib import Path
 
 from ..config.checks import check_integer
 
-#: a figure: a function of no arguments that draws it into its file and returns the file's path
-Figure = Callable[[], Path]
-#: s a terminated worker has to remove its temporary file and exit before it is killed: a figure's longest
-#: stretch in C code (Agg drawing 2001 points on four lines) is well under a second
+#: a figure to draw: a function of no arguments that draws it into its file and returns the file's path
+Drawing = Callable[[], Path]
+#: s a terminated worker has to remove its temporary file and exit before it is killed: it exits at its next
+#: Python instruction, and a whole figure of the demo takes at most 1.0 s of CPU
 TERMINATE_WAIT_S = 5.0
 #: prctl(2)'s option for the signal a process gets when its parent dies (linux/prctl.h)
 PR_SET_PDEATHSIG = 1
 
 # what each pool draws, by a key that goes to its workers: set before they are forked, which inherit it
-_drawing: dict[int, list[tuple[str, Figure]]] = {}
+_drawing: dict[int, list[tuple[str, Drawing]]] = {}
 _keys = itertools.count()
 
 
@@ -86,10 +86,10 @@ def worker_count(n_figures: int, workers: int | None = None) -> int:
 
 
 class FigurePool:
-    """Draws ``figures`` (file name -> :data:`Figure`): with workers from entering the block, which
+    """Draws ``figures`` (file name -> :data:`Drawing`): with workers from entering the block, which
     :meth:`paths` ends; without, in :meth:`paths`. ``workers`` as in :func:`worker_count`."""
 
-    def __init__(self, figures: Mapping[str, Figure], workers: int | None = None):
+    def __init__(self, figures: Mapping[str, Drawing], workers: int | None = None):
         self.figures = list(figures.items())
         self.workers = worker_count(len(self.figures), workers)
         self._procs: list = []
@@ -98,14 +98,18 @@ class FigurePool:
 
     def __enter__(self) -> FigurePool:
         if self.workers > 1:
-            self._start()
+            try:
+                self._start()
+            except BaseException:  # a failure, or the Ctrl-C held back while forking, raised once let through
+                self._stop()
+                raise
         return self
 
     def __exit__(self, *exc) -> None:
         self._stop()
 
     def _start(self) -> None:
-        # imported once here, inherited by every worker: else each worker imports it (and reads the font list)
+        # imported once here and inherited by every worker, which else imports it itself: 0.9 to 1.1 s of CPU
         import matplotlib.backends.backend_agg  # noqa: F401
         import matplotlib.figure  # noqa: F401
 
@@ -123,9 +127,6 @@ class FigurePool:
                 theirs.close()  # the worker's end: closed here, its pipe reads EOF once the worker has ended
                 self._procs.append(proc)
                 self._conns[mine] = proc
-        except BaseException:
-            self._stop()
-            raise
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
@@ -172,13 +173,13 @@ class FigurePool:
         _drawing.pop(self._key, None)
 
 
-def draw(figures: Mapping[str, Figure], workers: int | None = None) -> list[Path]:
-    """Draw ``figures`` (file name -> :data:`Figure`) with :class:`FigurePool`; their paths, in that order."""
+def draw(figures: Mapping[str, Drawing], workers: int | None = None) -> list[Path]:
+    """Draw ``figures`` (file name -> :data:`Drawing`) with :class:`FigurePool`; their paths, in that order."""
     with FigurePool(figures, workers) as pool:
         return pool.paths()
 
 
-def _draw_here(name: str, figure: Figure) -> Path:
+def _draw_here(name: str, figure: Drawing) -> Path:
     try:
         return figure()
     except Exception as exc:

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .figure_pool import Figure, draw
+from .figure_pool import Drawing, draw
 from .figures import FONT, LINESTYLES, new_figure, require, save_figure, style_axes, titled
 
 
@@ -187,7 +187,7 @@ def plot_rope_tension(ds, path) -> Path:
         return save_figure(fig, path)
 
 
-def figures_to_draw(ds, out_dir) -> dict[str, Figure]:
+def figures_to_draw(ds, out_dir) -> dict[str, Drawing]:
     """The figures :func:`plot_all` writes into ``out_dir``, by file name, each ready to draw."""
     out_dir = Path(out_dir)
     drawn = {name: partial(fn, ds, out_dir / name) for name, fn in FIGURES.items()}
