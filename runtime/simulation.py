@@ -50,13 +50,16 @@ from .core.shaper_tuning import untuned_actuators
 from .core.statics import StaticState
 from .io.comparison_figures import plot_tensions_against
 from .io.figure_pool import Drawing, FigurePool, draw
-from .io.result_figures import figures_to_draw
+from .io.result_figures import SLOWEST, figures_to_draw
 from .io.result_folder import result_folder
 from .io.results import write_netcdf
 
 RESULT_FILE = "result.nc"
 #: beside a result, the converged model's result and the figure of both (``write(..., converged=...)``)
 CONVERGED_FILE, CONVERGED_FIGURE = "converged.nc", "tensions_vs_converged.png"
+#: the figures the workers start first: the two-panel ones, the slowest (CPU of the demo's: 1.02 s for the
+#: comparison, 0.89 s for pose.png, 0.46 to 0.55 s for the four others), so that the last to finish is a short one
+FIRST_FIGURES = (CONVERGED_FIGURE, *SLOWEST)
 #: linear constraints: the largest platform angle [deg] to which they are documented to hold (docs/model.md
 #: section 9): from 14.4 degrees of roll (actuator amplitude 0.6 m) the peak roll departs by more than 1 % from
 #: the exact constraints' (amplitude study, paper-swing, eta = 1e-4 s, n = 10, DAE both)
@@ -195,7 +198,7 @@ class Result:
         result (:meth:`Simulation.converged`) also tensions_vs_converged.png: both models' tensions and
         their pointwise difference. ``workers``: processes that draw them at once (default: one per core, on
         Linux; :mod:`cableswing.io.figure_pool`)."""
-        return draw(self.figures(Path(folder), converged), workers)
+        return draw(self.figures(Path(folder), converged), workers, FIRST_FIGURES)
 
     def figures(self, folder: Path, converged: Result | None = None) -> dict[str, Drawing]:
         """What :meth:`plot` draws into ``folder``, by file name, each ready to draw."""
@@ -232,7 +235,7 @@ class Result:
         The plots are drawn by worker processes while this one writes the NetCDF files (``workers`` as in
         :meth:`plot`)."""
         plots = self.scenario.output.plots if plots is None else plots
-        with FigurePool(self.figures(Path(folder), converged) if plots else {}, workers) as pool:
+        with FigurePool(self.figures(Path(folder), converged) if plots else {}, workers, FIRST_FIGURES) as pool:
             files = [write_netcdf(self.ds, folder / RESULT_FILE)]
             if converged is not None:
                 files.append(write_netcdf(converged.ds, folder / CONVERGED_FILE))

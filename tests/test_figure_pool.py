@@ -38,6 +38,12 @@ def _pid_file(path: Path) -> Path:
     return path
 
 
+def _started(path: Path) -> Path:
+    path.write_text(repr(time.monotonic()))
+    time.sleep(0.3)
+    return path
+
+
 def _fails(message: str) -> Path:
     raise ValueError(message)
 
@@ -67,6 +73,16 @@ def test_the_figures_are_drawn_in_other_processes(tmp_path):
     pids = {int(p.read_text()) for p in paths}
     assert os.getpid() not in pids and 1 <= len(pids) <= 2
     assert multiprocessing.active_children() == []
+
+
+@forks
+def test_the_slowest_figures_are_started_first(tmp_path):
+    figures = {f"{k}.txt": functools.partial(_started, tmp_path / f"{k}.txt") for k in range(4)}
+    paths = draw(figures, workers=2, first=["3.txt"])
+    assert paths == [tmp_path / f"{k}.txt" for k in range(4)]  # returned in the order given
+    start = {p.name: float(p.read_text()) for p in paths}
+    # two workers take 3 and 0 at once, then 1 and 2 when those end, 0.3 s later
+    assert max(start["3.txt"], start["0.txt"]) + 0.2 < min(start["1.txt"], start["2.txt"])
 
 
 @forks
@@ -114,14 +130,15 @@ def test_the_worker_count_is_checked_and_capped(monkeypatch):
     assert worker_count(8, 4) == 1  # drawn here
 
 
-#: a figure pool whose figures never finish: each worker writes its pid, then sits in an atomic write
+#: a figure pool whose figures never finish: each worker writes its pid, then sits in an atomic write;
+#: "swallowed": this process takes a Ctrl-C that it lets pass, as a library may, before it waits for them
 STUCK = textwrap.dedent(
     """
-    import functools, os, sys, time
+    import functools, os, signal, sys, time
     from pathlib import Path
     from cableswing import interrupts
     from cableswing.io.atomic import atomic_path
-    from cableswing.io.figure_pool import draw
+    from cableswing.io.figure_pool import FigurePool
 
     def stuck(path):
         with atomic_path(path) as tmp:
@@ -133,7 +150,16 @@ STUCK = textwrap.dedent(
     interrupts.install()
     folder = Path(sys.argv[1])
     print("before the fork", end="")  # unflushed: a fork that copied it would print it twice (multiprocessing flushes)
-    draw({f"{k}.png": functools.partial(stuck, folder / f"{k}.png") for k in range(3)}, workers=2)
+    with FigurePool({f"{k}.png": functools.partial(stuck, folder / f"{k}.png") for k in range(3)}, 2) as pool:
+        if sys.argv[2] == "swallowed":
+            while len(list(folder.glob("pid-*"))) < 2:
+                time.sleep(0.05)
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(5)
+            except KeyboardInterrupt:
+                pass
+        pool.paths()
     """
 )
 
@@ -156,11 +182,12 @@ def _alive(pid: int) -> bool:
 
 
 @forks
-@pytest.mark.parametrize("stop", ["ctrl-c", "kill -9"])
+@pytest.mark.parametrize("stop", ["ctrl-c", "kill -9", "swallowed"])
 def test_stopping_the_parent_ends_its_workers_and_their_files(tmp_path, stop):
-    """Ctrl-C reaches the whole process group, as a terminal sends it; the workers leave it to the parent."""
+    """Ctrl-C reaches the whole process group, as a terminal sends it; the workers leave it to the parent. A Ctrl-C
+    the parent let pass stops them as soon as it waits for them."""
     proc = subprocess.Popen(
-        [sys.executable, "-c", STUCK, str(tmp_path)],
+        [sys.executable, "-c", STUCK, str(tmp_path), stop],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -170,14 +197,14 @@ def test_stopping_the_parent_ends_its_workers_and_their_files(tmp_path, stop):
     t0 = time.monotonic()
     if stop == "ctrl-c":
         os.killpg(proc.pid, signal.SIGINT)
-    else:
+    elif stop == "kill -9":
         proc.kill()
     out, err = proc.communicate(timeout=30)
     while any(map(_alive, pids)) and time.monotonic() - t0 < 10:
         time.sleep(0.05)
     assert not any(map(_alive, pids)) and time.monotonic() - t0 < 10  # not the figures' 120 s
     assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith("pid-")) == []  # no temp file
-    if stop == "ctrl-c":
+    if stop != "kill -9":
         # library use: Python's own ending of an unhandled interrupt, by the signal
         assert proc.returncode == -signal.SIGINT and "KeyboardInterrupt" in err
         assert out == "before the fork"
@@ -206,6 +233,7 @@ CTRL_C_WHILE_DRAWING = textwrap.dedent(
 def test_ctrl_c_while_the_workers_draw_publishes_nothing(tmp_path):
     out = tmp_path / "run"
     short = ["--case", "paper-swing", "--set", "n=2", "--set", "t_end=0.5", "--set", "eta=1e-4"]
+    t0 = time.monotonic()
     proc = subprocess.run(
         [sys.executable, "-c", CTRL_C_WHILE_DRAWING, str(tmp_path), "simulate", *short, "--out", str(out)],
         capture_output=True,
@@ -214,6 +242,7 @@ def test_ctrl_c_while_the_workers_draw_publishes_nothing(tmp_path):
         start_new_session=True,
     )
     assert proc.returncode == 130, proc.stderr[-2000:]
+    assert time.monotonic() - t0 < 60  # the pose figure's 120 s not waited for, wherever the Ctrl-C landed
     assert proc.stderr.count("interrupted") == 1 and "Traceback" not in proc.stderr
     (pid,) = [int(p.name[4:]) for p in tmp_path.glob("pid-*")]
     assert not _alive(pid)

@@ -38,10 +38,11 @@ import pickle
 import signal
 import sys
 import traceback
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from multiprocessing.connection import wait
 from pathlib import Path
 
+from .. import interrupts
 from ..config.checks import check_integer
 
 #: a figure to draw: a function of no arguments that draws it into its file and returns the file's path
@@ -52,8 +53,9 @@ TERMINATE_WAIT_S = 5.0
 #: prctl(2)'s option for the signal a process gets when its parent dies (linux/prctl.h)
 PR_SET_PDEATHSIG = 1
 
-# what each pool draws, by a key that goes to its workers: set before they are forked, which inherit it
-_drawing: dict[int, list[tuple[str, Drawing]]] = {}
+# what each pool draws, by a key that goes to its workers: set before they are forked, which inherit it; (index
+# in the figures given, figure) in the order the workers take them
+_drawing: dict[int, list[tuple[int, Drawing]]] = {}
 _keys = itertools.count()
 
 
@@ -87,11 +89,16 @@ def worker_count(n_figures: int, workers: int | None = None) -> int:
 
 class FigurePool:
     """Draws ``figures`` (file name -> :data:`Drawing`): with workers from entering the block, which
-    :meth:`paths` ends; without, in :meth:`paths`. ``workers`` as in :func:`worker_count`."""
+    :meth:`paths` ends; without, in :meth:`paths`. ``workers`` as in :func:`worker_count`; ``first``: the
+    names of the slowest figures, which the workers start first so that none is left drawing a long one alone
+    at the end."""
 
-    def __init__(self, figures: Mapping[str, Drawing], workers: int | None = None):
+    def __init__(self, figures: Mapping[str, Drawing], workers: int | None = None, first: Sequence[str] = ()):
         self.figures = list(figures.items())
         self.workers = worker_count(len(self.figures), workers)
+        names = [name for name, _ in self.figures]
+        # the indices in the order the workers take them
+        self.order = [names.index(n) for n in first if n in names] + [i for i, n in enumerate(names) if n not in first]
         self._procs: list = []
         self._conns: dict = {}  # a worker's end of the results pipe -> its process
         self._key = None
@@ -115,7 +122,7 @@ class FigurePool:
 
         ctx = multiprocessing.get_context("fork")
         self._key = next(_keys)
-        _drawing[self._key] = self.figures
+        _drawing[self._key] = [(i, self.figures[i][1]) for i in self.order]
         counter = ctx.Value("i", 0)
         # Ctrl-C held back until the workers ignore it: it is the parent's to handle (it then stops them)
         held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
@@ -136,6 +143,9 @@ class FigurePool:
             return [_draw_here(name, figure) for name, figure in self.figures]
         done: dict[int, Path] = {}
         while self._conns:
+            # a Ctrl-C that what it interrupted swallowed (cableswing.interrupts) while this process wrote its
+            # own files: the workers are stopped now, not once their figures are done
+            interrupts.check()
             for conn in wait(list(self._conns)):
                 try:
                     index, path, failure = conn.recv()
@@ -173,9 +183,9 @@ class FigurePool:
         _drawing.pop(self._key, None)
 
 
-def draw(figures: Mapping[str, Drawing], workers: int | None = None) -> list[Path]:
+def draw(figures: Mapping[str, Drawing], workers: int | None = None, first: Sequence[str] = ()) -> list[Path]:
     """Draw ``figures`` (file name -> :data:`Drawing`) with :class:`FigurePool`; their paths, in that order."""
-    with FigurePool(figures, workers) as pool:
+    with FigurePool(figures, workers, first) as pool:
         return pool.paths()
 
 
@@ -202,10 +212,11 @@ def _work(key: int, counter, conn, parent: int) -> None:
             counter.value += 1
         if index >= len(figures):
             break
+        given, drawing = figures[index]
         try:
-            conn.send((index, figures[index][1](), None))
+            conn.send((given, drawing(), None))
         except Exception as exc:
-            conn.send((index, None, _portable(exc)))
+            conn.send((given, None, _portable(exc)))
             break
     conn.close()
 

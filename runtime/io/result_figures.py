@@ -187,6 +187,11 @@ def plot_rope_tension(ds, path) -> Path:
         return save_figure(fig, path)
 
 
+#: the slowest of the figures (two panels; CPU of the demo's: 0.89 s against 0.46 to 0.55 s for the others,
+#: constrained layout half of it), which the figure workers start first
+SLOWEST = ("pose.png",)
+
+
 def figures_to_draw(ds, out_dir) -> dict[str, Drawing]:
     """The figures :func:`plot_all` writes into ``out_dir``, by file name, each ready to draw."""
     out_dir = Path(out_dir)
@@ -205,4 +210,4 @@ def plot_all(ds, out_dir, workers: int | None = None) -> list[Path]:
     --------
     >>> # see the module example; returns the paths
     """
-    return draw(figures_to_draw(ds, out_dir), workers)
+    return draw(figures_to_draw(ds, out_dir), workers, first=SLOWEST)
