@@ -102,6 +102,18 @@ def test_a_failing_figure_raises_here_with_its_message_and_name(tmp_path):
     assert any("bad.png" in note for note in here.value.__notes__)
 
 
+def _crashes() -> Path:
+    os.kill(os.getpid(), signal.SIGKILL)  # as a crash in a C library ends a worker: no exception, no message
+
+
+@forks
+def test_a_worker_that_dies_is_an_error_naming_what_was_not_drawn(tmp_path):
+    figures = {"fine.txt": functools.partial(_pid_file, tmp_path / "fine.txt"), "crash.png": _crashes}
+    with pytest.raises(RuntimeError, match=r"ended with exit code -9; not drawn: .*crash\.png"):
+        draw(figures, workers=2)
+    assert multiprocessing.active_children() == []
+
+
 @forks
 def test_a_failing_figure_publishes_no_folder(results, tmp_path, monkeypatch):
     def boom(ds, path):

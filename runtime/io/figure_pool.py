@@ -164,8 +164,8 @@ class FigurePool:
         if proc.exitcode != 0:
             missing = [name for i, (name, _) in enumerate(self.figures) if i not in done]
             raise RuntimeError(
-                f"a figure worker (process {proc.pid}) ended with exit code {proc.exitcode} before "
-                f"{', '.join(missing)} were drawn"
+                f"a figure worker (process {proc.pid}) ended with exit code {proc.exitcode}; not drawn: "
+                + ", ".join(missing)
             )
 
     def _stop(self) -> None:
