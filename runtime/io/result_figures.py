@@ -188,7 +188,7 @@ def plot_rope_tension(ds, path) -> Path:
 
 
 #: the slowest of the figures (two panels; CPU of the demo's: 0.89 s against 0.46 to 0.55 s for the others,
-#: constrained layout half of it), which the figure workers start first
+#: constrained layout 60 % of it), which the figure workers start first
 SLOWEST = ("pose.png",)
 
 
