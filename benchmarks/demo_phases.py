@@ -5,7 +5,8 @@ Runs ``cableswing simulate --case paper-swing --compare-converged`` as ``make de
 ``main``), in a fresh process with ``CABLESWING_CACHE`` set to an empty folder, and records when each phase
 started and ended (wall clock from the process's start): the imports, the resolved problem (model, statics,
 modes), the start state, the Radau library's C compiled (the model's object file and the link), the integration
-(the C calls), the result Dataset, the shipped converged reference, the NetCDF files and the plots. Phases that
+(the C calls), the result Dataset, the shipped converged reference (read in a thread beside the run), the NetCDF files,
+and the result files with the plots (drawn by worker processes while the NetCDF files are written). Phases that
 run beside each other (the compile in the background) show as overlapping intervals.
 
     .venv/bin/python benchmarks/demo_phases.py                 # -> benchmarks/demo_phases.json
@@ -62,7 +63,7 @@ def child(out: str) -> None:
         ("converged reference: read beside the run", (cli_prefetch,), "measured_reference"),
         ("converged reference: after the run", (simulation.Simulation,), "converged"),
         ("NetCDF files", (simulation,), "write_netcdf"),
-        ("plots", (simulation.Result,), "plot"),
+        ("result files and plots (NetCDF beside the figure workers)", (simulation.Result,), "write"),
     )
     for label, owners, name in phases:
         for owner in owners:
@@ -92,7 +93,7 @@ def report(data: dict) -> None:
     print(f"process wall {data['process_wall_s']:.1f} s (in-process total {data['total_s']:.1f} s)")
     for label, spans in data["intervals"].items():
         total = sum(b - a for a, b in spans)
-        print(f"  {label:34s} {total:6.2f} s   from {spans[0][0]:6.2f} to {spans[-1][1]:6.2f} s")
+        print(f"  {label:58s} {total:6.2f} s   from {spans[0][0]:6.2f} to {spans[-1][1]:6.2f} s")
 
 
 def main() -> None:

@@ -75,9 +75,9 @@ def cmd_simulate(args) -> int:
         plots = not args.no_plots and sc.output.plots
         early = Prefetch(sim.scenario, plots, args.compare_converged)
         res = sim.run(progress=True, estimate_error=args.estimate_error)
+        ref = early.converged()  # joined here whatever was asked: the figure workers fork no thread mid-import
         converged = None
         if args.compare_converged:
-            ref = early.converged()
             converged = Result(ref.ds, ref.scenario) if ref is not None else sim.converged(say=say)
         names = [p.name for p in res.write(tmp, plots=plots, converged=converged)]
     print_summary(sc, res)
