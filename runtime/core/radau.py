@@ -51,6 +51,7 @@ from .compiled import CompileError, cache_dir, compiler, digest_ok, write_digest
 from .integration_loop import SolverError
 from .model import Model
 from .reduced_ode import independent, reduced_functions
+from .shared_subfunctions import share
 
 C_SOURCE = Path(__file__).with_name("radau5.c")
 #: the generated Jacobian at CasADi's -O1 (compile time, see compiled.FLAGS; at -O0 the model's C compiles in
@@ -262,12 +263,18 @@ def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -
     """The model's part of the library (radau_ode, radau_jac) as cached object files: compiled once per
     model, however many actuation profiles they are linked with.
 
-    The right-hand side and the Jacobian are two units, compiled side by side, radau5.c after the smaller: for
-    paper n = 10 at -O1, 4.3 s (220 kB of C) and 10.6 s (704 kB), where as one unit sharing their subfunctions
-    they took 13 s, before radau5.c's 2 s."""
+    The right-hand side and the Jacobian are two units, compiled side by side, radau5.c after the right-hand
+    side; the Jacobian's unit calls the right-hand side's copy of the subfunctions both contain
+    (:mod:`.shared_subfunctions`). For paper n = 10: the Jacobian's unit 6.4 s at -O1 beside the right-hand
+    side's 5.2 s at -O3 and radau5.c's 1.8 s, where the Jacobian's unit with its own copy took 10.6 s and both
+    as one unit 13 s."""
     cc = _compiler()
-    units = (("jac", jac, GEN_FLAGS), ("ode", ode, ODE_FLAGS))
-    sources = [(_generate(f"radau_model_{k}", {f"radau_{k}": f}), flags, f"{name}_radau_{k}") for k, f, flags in units]
+    ode_src, jac_src = share(
+        _generate("radau_model_ode", {"radau_ode": ode}),
+        _generate("radau_model_jac", {"radau_jac": jac}),
+        "radau_shared_",
+    )
+    sources = [(jac_src, GEN_FLAGS, f"{name}_radau_jac"), (ode_src, ODE_FLAGS, f"{name}_radau_ode")]
 
     def build(k: int) -> Path:
         obj = _cached_object(*sources[k], cc, progress)
