@@ -56,14 +56,14 @@ from .shared_subfunctions import share
 C_SOURCE = Path(__file__).with_name("radau5.c")
 #: the generated Jacobian at CasADi's -O1 (compile time, see compiled.FLAGS; at -O0 the model's C compiles in
 #: 3.0 s rather than 8.1 s but paper-swing's integration takes 21.7 s rather than 12.6 s); the right-hand side,
-#: called 5 times a step, at -O3: paper n = 10's 220 kB of C compile in 5.2 s rather than 4.3 s, still within the
-#: Jacobian's 10.6 s beside it, and one evaluation takes 16.6 us rather than 21.8 us (benchmarks/radau_bench.py's
-#: piece costs, interleaved); the integrator at -O3, which vectorises the LU's row updates, and for this
-#: machine's own vector units where the compiler names them (:func:`native_flags`): a real and a complex
-#: factorisation at nq = 42 take 122 us at -O3, 62 us with -march=native (a dense 42 x 42 pair, quiet, this
-#: project's 2 GHz Xeon)
+#: called 5 times a step, at -O2: one evaluation takes 16.6 us at -O3 against 21.8 us at -O1, and 11.17 us at
+#: -O2 against 11.26 us at -O3 (benchmarks/radau_bench.py's piece costs, interleaved, two sittings), where paper
+#: n = 10's 220 kB of C compile in 4.0 s at -O2, 5.2 s at -O3, 4.3 s at -O1; the integrator at -O3, which
+#: vectorises the LU's row updates, and for this machine's own vector units where the compiler names them
+#: (:func:`native_flags`): a real and a complex factorisation at nq = 42 take 122 us at -O3, 62 us with
+#: -march=native (a dense 42 x 42 pair, quiet, this project's 2 GHz Xeon)
 GEN_FLAGS = ("-O1", "-fPIC")
-ODE_FLAGS = ("-O3", "-fPIC")
+ODE_FLAGS = ("-O2", "-fPIC")
 RADAU_FLAGS = ("-O3", "-fPIC")
 #: RADAU5's defaults: at most NIT Newton iterations; keep J after a step whose Newton contraction was below THET.
 #: Measured on paper-swing (n = 10, eta = 1e-4 s), THET 0.1 (Hairer & Wanner's advice for costly Jacobians, and
@@ -265,8 +265,8 @@ def model_object(name: str, ode: ca.Function, jac: ca.Function, progress=None) -
 
     The right-hand side and the Jacobian are two units, compiled side by side, radau5.c after the right-hand
     side; the Jacobian's unit calls the right-hand side's copy of the subfunctions both contain
-    (:mod:`.shared_subfunctions`). For paper n = 10: the Jacobian's unit 6.4 s at -O1 beside the right-hand
-    side's 5.2 s at -O3 and radau5.c's 1.8 s, where the Jacobian's unit with its own copy took 10.6 s and both
+    (:mod:`.shared_subfunctions`). For paper n = 10: the Jacobian's unit 6.2 s at -O1 beside the right-hand
+    side's 4.0 s at -O2 and radau5.c's 1.8 s, where the Jacobian's unit with its own copy took 10.6 s and both
     as one unit 13 s."""
     cc = _compiler()
     ode_src, jac_src = share(
