@@ -5,8 +5,9 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 # the runtime alone, what `make demo` needs: no test tools, no SymPy, no study backends (see `demo`)
 RUNTIME_STAMP := $(VENV)/.runtime-stamp
-# what the demo imports, imported once at install so that Python byte-compiles it then: pip's own byte-compiling
-# would compile every module of every package, and without either the demo's first run compiles these itself
+# what the demo imports, byte-compiled at install (every module these load): pip's own byte-compiling would compile
+# every module of every package; without either, each run compiles these itself (also where PYTHONDONTWRITEBYTECODE
+# is set, as on this project's machine, an import never writes its bytecode, so py_compile writes it here)
 DEMO_IMPORTS := cableswing.cli, cableswing.io.result_figures, cableswing.io.comparison_figures, matplotlib.figure, \
 	matplotlib.backends.backend_agg, h5netcdf, tqdm, PIL.PngImagePlugin
 OUT    ?= results/paper-swing
@@ -24,7 +25,9 @@ venv: $(STAMP)
 $(RUNTIME_STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	[ $(STAMP) -nt pyproject.toml ] || $(PY) -m pip install --quiet --no-compile -e .
-	$(PY) -c "import $(DEMO_IMPORTS)"
+	$(PY) -c "import sys, py_compile, $(DEMO_IMPORTS); \
+	[py_compile.compile(f) for f in sorted({getattr(m, '__file__', None) or '' for m in list(sys.modules.values())}) \
+	if f.endswith('.py')]"
 	touch $(RUNTIME_STAMP)
 
 ## regenerate generated/ (SymPy stage); ARGS="--n 10 --sheaves 1,1" for other models
