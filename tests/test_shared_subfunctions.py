@@ -61,3 +61,16 @@ def test_sources_with_nothing_in_common_or_too_small_come_back_unchanged():
     cg.add(ca.Function("g", [x], [ca.cos(x)]))
     other = cg.dump()
     assert share(a, other, "shared_", min_chars=0) == (a, other)
+
+
+def test_a_subfunction_of_the_same_name_and_signature_but_other_code_is_not_shared():
+    x = ca.SX.sym("x", 3)
+    y = ca.MX.sym("y", 3)
+    units = []
+    for unit, expr in (("unit_a", ca.sin(x[0]) * x[1]), ("unit_b", ca.cos(x[0]) * x[1])):
+        common = ca.Function("common_terms", [x], [expr])  # one name and signature, two bodies
+        cg = ca.CodeGenerator(f"{unit}.c", {"with_header": False})
+        cg.add(ca.Function(f"f_{unit}", [y], [common(y) * y[2]]))
+        units.append(cg.dump())
+    assert all("common_terms" in u for u in units)
+    assert share(*units, "shared_", min_chars=0) == tuple(units)

@@ -6,7 +6,8 @@ function. The Radau library's right-hand side and Jacobian are compiled as two u
 each held its own copy: for paper n = 10, 6793 of the Jacobian unit's operations, 4.2 s of its 10.6 s of
 compile time at -O1, on the compile's critical path. Here the copy in the second unit becomes a call to the
 first unit's, which is the same code from the same CasADi function (the header comment CasADi writes above each
-function names it and its signature), so the arithmetic is unchanged and only the compile is shorter.
+function names it and its signature, and the two definitions' text is equal but for CasADi's numbering of each
+unit's constants), so the arithmetic is unchanged and only the compile is shorter.
 
 Both units must be linked into the same shared library: the shared symbols are hidden, resolved at link time,
 never between libraries.
@@ -19,6 +20,7 @@ import re
 #: CasADi's header comment and the static definition that follows it: name, signature, C name
 _DEFINITION = re.compile(r"^/\* (\w+):(\(.*\)->\(.*\)) \*/\nstatic int (casadi_f\d+)\(", re.MULTILINE)
 _SIGNATURE = "(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem)"
+_NUMBERED = re.compile(r"\b(casadi_[sf])\d+\b")
 #: subfunctions smaller than this many characters of C stay in both units: not worth a call across them
 MIN_CHARS = 20000
 
@@ -31,20 +33,31 @@ def share(first: str, second: str, prefix: str, min_chars: int = MIN_CHARS) -> t
     shared = []
     for m in _DEFINITION.finditer(second):
         own = ours.get(m.group(1, 2))
-        if own is not None and _body_end(second, m.start()) - m.start() >= min_chars:
-            shared.append((own, m))
-    for own, m in sorted(shared, key=lambda pair: -pair[1].start()):  # from the end: offsets stay valid
+        end = _body_end(second, m.start())
+        if (
+            own is not None
+            and end - m.start() >= min_chars
+            and _same(first[own.end() : _body_end(first, own.start())], second[m.end() : end])
+        ):
+            shared.append((own, m, end))
+    for own, m, end in sorted(shared, key=lambda found: -found[1].start()):  # from the end: offsets stay valid
         symbol = prefix + own.group(1)
         stub = (
             f"/* {own.group(1)}: the first unit's */\nint {symbol}{_SIGNATURE};\n"
             f"static int {m.group(3)}{_SIGNATURE} {{\n  return {symbol}(arg, res, iw, w, mem);\n}}\n"
         )
-        second = second[: m.start()] + stub + second[_body_end(second, m.start()) :]
+        second = second[: m.start()] + stub + second[end:]
         first += (
             f'\n__attribute__((visibility("hidden"))) int {symbol}{_SIGNATURE} {{\n'
             f"  return {own.group(3)}(arg, res, iw, w, mem);\n}}\n"
         )
     return first, second
+
+
+def _same(a: str, b: str) -> bool:
+    """Whether two definitions' text is the same code: equal but for the numbers CasADi gives a unit's sparsity
+    constants and subfunctions (two functions of one name and signature could otherwise differ)."""
+    return _NUMBERED.sub(r"\1", a) == _NUMBERED.sub(r"\1", b)
 
 
 def _body_end(src: str, start: int) -> int:
