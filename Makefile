@@ -7,7 +7,8 @@ STAMP  := $(VENV)/.installed-stamp
 RUNTIME_STAMP := $(VENV)/.runtime-stamp
 # what the demo imports, byte-compiled at install (every module these load): pip's own byte-compiling would compile
 # every module of every package; without either, each run compiles these itself (also where PYTHONDONTWRITEBYTECODE
-# is set, as on this project's machine, an import never writes its bytecode, so py_compile writes it here)
+# is set, as on this project's machine, an import never writes its bytecode, so py_compile writes it here); only
+# the venv's and this checkout's files: the system Python's own library is compiled at its install, and may be read-only
 DEMO_IMPORTS := cableswing.cli, cableswing.io.result_figures, cableswing.io.comparison_figures, matplotlib.figure, \
 	matplotlib.backends.backend_agg, h5netcdf, tqdm, PIL.PngImagePlugin
 OUT    ?= results/paper-swing
@@ -25,9 +26,9 @@ venv: $(STAMP)
 $(RUNTIME_STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	[ $(STAMP) -nt pyproject.toml ] || $(PY) -m pip install --quiet --no-compile -e .
-	$(PY) -c "import sys, py_compile, $(DEMO_IMPORTS); \
+	$(PY) -c "import os, sys, py_compile, $(DEMO_IMPORTS); roots = (sys.prefix, os.getcwd()); \
 	[py_compile.compile(f) for f in sorted({getattr(m, '__file__', None) or '' for m in list(sys.modules.values())}) \
-	if f.endswith('.py')]"
+	if f.endswith('.py') and f.startswith(roots)]"
 	touch $(RUNTIME_STAMP)
 
 ## regenerate generated/ (SymPy stage); ARGS="--n 10 --sheaves 1,1" for other models

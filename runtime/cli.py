@@ -78,7 +78,7 @@ def cmd_simulate(args) -> int:
         ref = early.converged()  # joined here whatever was asked: the figure workers fork no thread mid-import
         converged = None
         if args.compare_converged:
-            converged = Result(ref.ds, ref.scenario) if ref is not None else sim.converged(say=say)
+            converged = Result.of_reference(ref) if ref is not None else sim.converged(say=say)
         names = [p.name for p in res.write(tmp, plots=plots, converged=converged)]
     print_summary(sc, res)
     if converged is not None:

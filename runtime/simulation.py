@@ -25,7 +25,13 @@ import xarray as xr
 
 from .analysis.condensation_check import THRESHOLD_N, condensation_check
 from .analysis.condensed_validity import scenario_validity, validity_warning
-from .analysis.converged import TOLERANCE_N, converged_reference, pose_difference, tension_difference
+from .analysis.converged import (
+    TOLERANCE_N,
+    ConvergedReference,
+    converged_reference,
+    pose_difference,
+    tension_difference,
+)
 from .analysis.error_estimate import companion_scenario, error_estimate, estimate_warning
 from .analysis.local_sensitivity import Sensitivities, local_sensitivities
 from .analysis.slack_confirmation import (
@@ -97,6 +103,11 @@ class Result:
 
     def __init__(self, ds: xr.Dataset, scenario: Scenario):
         self.ds, self.scenario = ds, scenario
+
+    @classmethod
+    def of_reference(cls, ref: ConvergedReference) -> Result:
+        """A converged reference (:mod:`cableswing.analysis.converged`) as a result: its Dataset and scenario."""
+        return cls(ref.ds, ref.scenario)
 
     def summary(self) -> dict:
         """Static and extreme tensions per cable, peak angles, cost: what the CLI's closing lines print."""
@@ -355,8 +366,7 @@ class Simulation:
         basis refined in n and rtol until the tensions move less than ``tolerance_N``; its ``ds.attrs
         ["converged_reference"]`` says which n and rtol that took. ``res.compare(sim.converged())``,
         ``res.save(converged=...)``."""
-        ref = converged_reference(self.scenario, tolerance_N, say, cache)
-        return Result(ref.ds, ref.scenario)
+        return Result.of_reference(converged_reference(self.scenario, tolerance_N, say, cache))
 
     def condensation_check(self, threshold_N: float = THRESHOLD_N, reference: str = "same") -> dict:
         """The condensed model's tension and pose differences from the full model on this scenario, and both

@@ -115,17 +115,18 @@ def ode_advance(
 ) -> Advance:
     """advance(t0, x0, tau) for an ODE whose states from ``i_slack`` on are the scaled slack integrals."""
 
-    unit = []  # built on the first call: a run with no slack cable never bisects, and building it took 1.9 s
+    unit = None  # built on the first call: a run with no slack cable never bisects, and building it took 1.9 s
     # (paper n = 10, make demo)
 
     def advance(t0, x0, tau):
+        nonlocal unit
         if "max_step_size" in options:  # a bound on the physical step: the unit interval below would scale it
             F = ca.integrator("slack_probe", "cvodes", dae, 0.0, [tau], options)
             x = F(x0=x0, p=np.concatenate([p, [t0]]))["xf"]
         else:
-            if not unit:
-                unit.append(unit_integrator(dae, options))
-            x = unit[0](x0=x0, p=np.concatenate([p, [t0, tau]]))["xf"]
+            if unit is None:
+                unit = unit_integrator(dae, options)
+            x = unit(x0=x0, p=np.concatenate([p, [t0, tau]]))["xf"]
         x = np.asarray(x).ravel()
         return (x[i_slack:] - x0[i_slack:]) / SLACK_SCALE, tension(t0 + tau, x)
 
