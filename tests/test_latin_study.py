@@ -50,6 +50,17 @@ def test_a_latin_study_records_the_outputs_at_its_points_and_no_indices():
     assert "no indices" in ds.attrs["analysis"]
 
 
+def test_a_latin_study_needs_no_salib(monkeypatch):
+    import importlib.util
+
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "SALib" else find_spec(name, *a))
+    ds = run_function(_linear, PARAMS[:2], ["y"], method="latin", samples=4, progress=False)
+    assert ds.sizes["run"] == 4
+    with pytest.raises(StudyError, match="needs the Python package 'SALib'"):
+        run_function(_linear, PARAMS[:2], ["y"], method="sobol", samples=4, progress=False)
+
+
 def test_latin_samples_are_checked():
     with pytest.raises(StudyError, match=r"samples = 1: expected an integer >= 2 .*Latin-hypercube points"):
         StudyDefinition("latin", PARAMS, 1, ("y",), {"function": "f"})

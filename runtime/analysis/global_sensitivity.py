@@ -164,7 +164,6 @@ class StudyDefinition:
 
     def sample(self) -> np.ndarray:
         """The parameter sets, one row per run, from SALib's samplers (deterministic given the seed)."""
-        require_package("SALib", f"a {self.method} study")
         if self.method == "latin":
             from scipy.stats import qmc
 
@@ -172,6 +171,7 @@ class StudyDefinition:
             # and the sample benchmarks/rig_design.py drew before it ran through a study
             unit = qmc.LatinHypercube(d=len(self.parameters), seed=self.seed).random(self.samples)
             return qmc.scale(unit, [p.low for p in self.parameters], [p.high for p in self.parameters])
+        require_package("SALib", f"a {self.method} study")
         if self.method == "sobol":
             from SALib.sample import sobol
 
@@ -564,7 +564,8 @@ def scenario_study(
     """
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
         raise StudyError(f"seed = {seed!r}: expected an integer >= 0")
-    require_package("SALib", f"a {method} study")
+    if INDICES.get(method):  # SALib samples and analyses; a Latin hypercube needs neither (scipy's sampler)
+        require_package("SALib", f"a {method} study")
     # a shaper is part of the rig's design: tuned once, to the nominal rig's modes, and held while the study
     # varies the rig under it; the integrator is the one "auto" names for a study
     problem = resolve(scenario, purpose="study")
